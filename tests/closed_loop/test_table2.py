@@ -52,5 +52,6 @@ def test_case4_without_the_estimator_misses_table2():
     e = _errors(log)
     assert abs(e["lateral_velocity"] / FT) > abs(TABLE2[4]["lateral_velocity_ft_s"])
     assert abs(math.degrees(e["flight_path_angle"])) > abs(TABLE2[4]["flight_path_angle_deg"])
-    assert log.meta["engine_estimate"] == {"enabled": False, "solve_k": {
-        str(i): 1.0 for i in range(1, len(log.solution_messages) + 1)}}
+    est = log.meta["engine_estimate"]
+    assert est["enabled"] is False and "k" not in est
+    assert est["solve_k"] == {str(i): 1.0 for i in range(1, len(log.solution_messages) + 1)}

@@ -1,7 +1,9 @@
 """ROS node ``navigation``: /vehicle/state (truth) -> /nav/state (estimate).
 
 Thin wrapper around :class:`ascent_guidance.fsw.Navigator` (parameters = the fields of
-:class:`~ascent_guidance.fsw.NavConfig`, see config/navigation_params.yaml). A repeated
+:class:`~ascent_guidance.fsw.NavConfig`, see config/navigation_params.yaml, plus
+``vehicle_file``, '' = the X-33: the vehicle whose gravity model and h_RL10 the navigation
+filter uses, the same file as the simulator's and guidance's). A repeated
 state with an already processed stamp (lockstep re-send) re-publishes the estimate for that
 stamp unchanged and draws no new noise.
 """
@@ -16,6 +18,7 @@ from ascent_msgs.msg import NavState, VehicleState
 from . import lockstep as ls
 from .fsw import NavConfig, Navigator
 from .fsw.config import from_mapping
+from .fsw.errors import FswConfigError
 from .fsw.wire import fill_nav_state, header_ns, truth_sample_from_msg
 
 _DEFAULTS = {f.name: (list(f.default) if isinstance(f.default, tuple) else f.default)
@@ -27,11 +30,18 @@ class NavigationNode(Node):
         super().__init__("navigation", automatically_declare_parameters_from_overrides=False,
                          start_parameter_services=False)
         values = {k: ls.declare(self, k, v) for k, v in _DEFAULTS.items()}
-        ls.check_no_unknown(self, _DEFAULTS)
+        vehicle_file = ls.declare(self, "vehicle_file", "")
+        ls.check_no_unknown(self, {**_DEFAULTS, "vehicle_file": ""})
+        if not isinstance(vehicle_file, str):
+            raise FswConfigError("navigation.vehicle_file: expected a string path ('' = X-33)")
         if isinstance(values.get("seed"), float) and values["seed"].is_integer():
             values["seed"] = int(values["seed"])
         self.config = from_mapping(NavConfig, values, source="navigation")
-        self.navigator = Navigator(self.config)
+        vehicle = None
+        if self.config.filter != "none":
+            from vehicle_sim.vehicle import load_vehicle
+            vehicle = load_vehicle(vehicle_file or None)
+        self.navigator = Navigator(self.config, vehicle=vehicle)
         self._last_msg: NavState | None = None
         self._last_ns: int | None = None
         self.pub = self.create_publisher(NavState, ls.TOPIC_NAV, ls.qos_stream())

@@ -142,23 +142,45 @@ class RecordingSolver:
     records in call order (launch solve first).
     """
 
-    def __init__(self, vehicle, config, calls: list | None = None) -> None:
+    def __init__(self, vehicle, config, calls: list | None = None, cn_scale: float = 1.0,
+                 nodes: int | None = None, retry: bool = False) -> None:
         from .fsw.scheduler import core_solver
         self.vehicle, self.config = vehicle, config
-        self._solve = core_solver(vehicle, config)
+        self.cn_scale, self.nodes = float(cn_scale), (config.nodes if nodes is None else nodes)
+        self._solve = core_solver(vehicle, config, cn_scale, nodes, retry)
         self.calls: list[tuple] = [] if calls is None else calls
 
-    def for_vehicle(self, vehicle) -> "RecordingSolver":
-        """The same recorder for another vehicle (the scheduler's engine-scaled one),
-        appending to the same ``calls``."""
-        return RecordingSolver(vehicle, self.config, self.calls)
+    def for_vehicle(self, vehicle, cn_scale: float = 1.0, nodes: int | None = None,
+                    retry: bool = False) -> "RecordingSolver":
+        """The same recorder for another vehicle (the scheduler's engine-scaled one), C_N
+        scale, node count and retry options, appending to the same ``calls``."""
+        return RecordingSolver(vehicle, self.config, self.calls, cn_scale, nodes, retry)
+
+    for_vehicle.accepts_nodes = True     # takes nodes= (the scheduler's retry)
 
     def problem(self, t0, R0, V0, m0, rl10_on):
         """The GuidanceProblem of one call, built as ``core_solver`` builds it."""
         from .core import Environment, GuidanceProblem
         c = self.config
-        env = Environment(atmosphere=c.atmosphere, gravity=c.gravity, wind=c.wind)
-        return GuidanceProblem(self.vehicle, t0, R0, V0, m0, rl10_on, env, c.nodes)
+        env = Environment(atmosphere=c.atmosphere, gravity=c.gravity, wind=c.wind,
+                          cn_scale=self.cn_scale)
+        return GuidanceProblem(self.vehicle, t0, R0, V0, m0, rl10_on, env, self.nodes)
+
+    def per_solution(self) -> list[tuple]:
+        """``calls`` with one entry per guidance update: the scheduler retries a failed
+        solve at once at the same t0 (cold, nodes + 1), and only the retry's record is the
+        update's (as ``FlightLog.solutions``)."""
+        out: list[tuple] = []
+        last_t0 = None
+        for call in self.calls:
+            prob, warm, res = call
+            t0 = prob.t0 if prob is not None else getattr(res, "t0", None)
+            if out and t0 is not None and t0 == last_t0 and warm is None:
+                out[-1] = call
+            else:
+                out.append(call)
+            last_t0 = t0
+        return out
 
     def __call__(self, t0, R0, V0, m0, rl10_on, warm_start):
         res = self._solve(t0, R0, V0, m0, rl10_on, warm_start)

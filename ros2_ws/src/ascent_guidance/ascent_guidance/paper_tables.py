@@ -200,10 +200,11 @@ def make_figures(fig_dir: str, vehicle, keep: dict, fig4_nodes: int, say=print) 
         (olog, orec), (clog, crec) = keep[False], keep[True]
         kw = {"open_log": olog, "closed_log": clog}
         if orec is not None and crec is not None:
-            kw["open_results"] = [r for _, _, r in orec.calls]
-            kw["closed_results"] = [r for _, _, r in crec.calls]
-            if all(p is not None for p, _, _ in crec.calls):
-                kw["update_its"] = [solve_iterations(p, ws, r) for p, ws, r in crec.calls]
+            calls = crec.per_solution()          # one per update (a retry replaces its try)
+            kw["open_results"] = [r for _, _, r in orec.per_solution()]
+            kw["closed_results"] = [r for _, _, r in calls]
+            if all(p is not None for p, _, _ in calls):
+                kw["update_its"] = [solve_iterations(p, ws, r) for p, ws, r in calls]
     paths = all_figures(fig_dir, launch_its=launch_its, launch_nodes=fig4_nodes, **kw)
     say(f"figures: {', '.join(os.path.basename(p) for p in paths)} ({time.perf_counter() - w0:.1f} s)")
     return paths

@@ -70,7 +70,7 @@ def fly(case: int = 1, closed_loop: bool = True, nodes: int = 12, *,
     vehicle = vehicle if vehicle is not None else load_vehicle()
     cc = case_config if case_config is not None else make_case(case)
     sim = Simulator(vehicle, cc, dt=lcfg.sim_dt_s, record=True)  # as the node
-    navigator = Navigator(ncfg)
+    navigator = Navigator(ncfg, vehicle=vehicle)
     sched = GuidanceScheduler(vehicle, gcfg, solver=solver)
     log = FlightLogBuilder(meta={
         "mode": "offline", "case": int(cc.number), "case_name": cc.name,

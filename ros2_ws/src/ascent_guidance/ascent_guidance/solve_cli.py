@@ -10,7 +10,8 @@ Input (SI, launch inertial frame: x up at the site at t = 0, y east, z north)::
    "vehicle_file": "path/to/vehicle.yaml",                         (optional, default X-33)
    "options": {"max_newton_iterations": 30, ...}}                  (optional, SolveOptions)
 
-Defaults: environment atmosphere true, gravity inverse-square, wind none; nodes 12.
+Defaults: environment atmosphere true, gravity inverse-square, wind none, ca_scale and
+cn_scale 1 (factors on guidance's C_A, C_N); nodes 12.
 "gravity": "linear" with the atmosphere off is the pure vacuum solution.
 
 Output keys: success, message, final_speed_m_s, t_co_s, t_a_s, t_f_s, final_position_m,
@@ -32,7 +33,7 @@ USAGE = __doc__
 
 _TOP = ("state", "environment", "nodes", "warm_start", "vehicle_file", "options")
 _STATE = ("time_s", "position_m", "velocity_m_s", "mass_kg", "rl10_on")
-_ENV = ("atmosphere", "gravity", "wind")
+_ENV = ("atmosphere", "gravity", "wind", "ca_scale", "cn_scale")
 
 
 class InputError(Exception):
@@ -90,7 +91,9 @@ def parse(text: str):
     try:
         env = Environment(atmosphere=env_doc.get("atmosphere", True),
                           gravity=env_doc.get("gravity", "inverse-square"),
-                          wind=env_doc.get("wind", "none"))
+                          wind=env_doc.get("wind", "none"),
+                          ca_scale=env_doc.get("ca_scale", 1.0),
+                          cn_scale=env_doc.get("cn_scale", 1.0))
         for k, name in (("position_m", "state.position_m"), ("velocity_m_s", "state.velocity_m_s")):
             v = st[k]
             if not isinstance(v, list) or len(v) != 3 or any(

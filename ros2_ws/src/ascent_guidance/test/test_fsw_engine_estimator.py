@@ -127,3 +127,56 @@ def test_scaled_vehicle_keeps_the_mass_flows():
     assert (s.Ae1, s.Ae2, s.m0, s.mf, s.a_bar) == (veh.Ae1, veh.Ae2, veh.m0, veh.mf, veh.a_bar)
     with pytest.raises(ValueError, match="k"):
         scaled_vehicle(veh, 0.0)
+
+
+@pytest.mark.parametrize("isp_factor,thrust_factor", [(1.01, 1.0), (0.995, 0.965)])
+def test_truth_simulator_mass_flow_factor_is_recovered(isp_factor, thrust_factor):
+    """The truth simulator with an Isp dispersion (mass flows / isp_factor, ``vehicle_sim.
+    cases``) and a thrust factor (same mass flow): j from the navigation mass is the Isp
+    factor, k the thrust factor, each unaffected by the other."""
+    from vehicle_sim.cases import case
+    from vehicle_sim.sensors import specific_force
+    from vehicle_sim.simulator import Simulator
+    veh = load_vehicle()
+    cc = dataclasses.replace(case(1), isp_factor=isp_factor, thrust_factor=thrust_factor)
+    sim = Simulator(veh, cc, dt=0.02)
+    b = np.array([0.995, 0.0, 0.0999])
+    b /= np.linalg.norm(b)
+    sim.set_command(b)
+    est = EngineEstimator(veh, min_samples=20, min_mass_burnt_kg=2000.0)
+    for k in range(1, 201):                         # 20 s at 10 Hz
+        sim.advance(k / 10)
+        st = sim.state
+        e = est.update(_nav(k * S // 10, st.R, st.V, st.m, st.rl10_on,
+                            specific_force(sim.dyn, st)), b)
+    assert e.mass_flow_available and e.available
+    assert e.mass_flow_factor == pytest.approx(isp_factor, rel=1e-10)
+    assert e.k == pytest.approx(thrust_factor, abs=1e-12)
+
+
+def test_mass_flow_factor_waits_for_enough_mass_and_skips_rl10_changes():
+    veh = _vacuum_vehicle()
+    est = EngineEstimator(veh, min_mass_burnt_kg=1e9)
+    b = np.array([1.0, 0.0, 0.0])
+    R, V = _corotating(veh, 5000.0)
+    mdot_on = veh.T1 / veh.c1 + veh.T2 / veh.c2
+    f = (0.9 * (veh.T1 + veh.T2) / veh.m0) * b
+    m = veh.m0
+    for i, on in enumerate([True, True, False, False]):
+        e = est.update(NavEstimate((i + 1) * S, (i + 1) * S, R, V, m, on, True, 0.0, 0.0,
+                                   f, 0.0), b)
+        m -= 0.5 * mdot_on                 # half the nominal flow: j = 2 on the RL10 interval
+    # intervals: 1-2 s (on, counted), 2-3 s (on -> off, skipped), 3-4 s (off, counted)
+    mdot_off = veh.T1 / veh.c1
+    assert e.mass_flow_factor == pytest.approx((mdot_on + mdot_off) / mdot_on, rel=1e-12)
+    assert not e.mass_flow_available                # 1e9 kg not burnt yet
+
+
+def test_scaled_vehicle_mass_flow_factor_divides_the_mass_flows():
+    veh = load_vehicle()
+    v = scaled_vehicle(veh, 0.97, 1.01)
+    assert v.T1 == pytest.approx(0.97 * veh.T1, rel=1e-15)
+    assert v.T1 / v.c1 == pytest.approx(veh.T1 / veh.c1 / 1.01, rel=1e-14)
+    assert v.T2 / v.c2 == pytest.approx(veh.T2 / veh.c2 / 1.01, rel=1e-14)
+    with pytest.raises(ValueError, match="j"):
+        scaled_vehicle(veh, 1.0, 0.0)

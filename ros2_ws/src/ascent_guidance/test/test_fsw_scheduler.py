@@ -227,3 +227,92 @@ def test_a_solver_with_for_vehicle_is_its_own_factory():
         axis = out.command.body_axis if out.command is not None else axis
     assert len(nominal.calls) == 1 and len(scaled) == 1
     assert scaled[0].T2 == pytest.approx(0.97 * veh.T2, rel=1e-13)
+
+
+# ---- retry of a failed solve (cold, nodes + 1) -----------------------------------------
+def _retry_sched(fail_nodes, **cfg):
+    built = []
+
+    def factory(v, cn_scale=1.0, nodes=None, retry=False):
+        n = 12 if nodes is None else nodes
+        solver = _Solver(fail_at=range(1, 1000) if n in fail_nodes else ())
+        built.append((n, solver))
+        return solver
+
+    factory.accepts_nodes = True
+    return GuidanceScheduler(load_vehicle(), GuidanceConfig(**cfg), solver_factory=factory), built
+
+
+def test_a_failed_resolve_is_retried_cold_with_one_more_node():
+    sched, built = _retry_sched({12})
+    _fly(sched, 10.0)
+    rec = sched.solutions[1]
+    assert rec.success and rec.solution_id == 2 and sched.solution is rec
+    assert rec.message.startswith("retry cold with 13 nodes: ok (first attempt: no)")
+    (n12, first), (n13, retry) = built[0], built[1]
+    assert (n12, n13) == (12, 13)
+    assert first.calls[1][1] is not None          # the first attempt was warm started
+    assert retry.calls == [(10.0, None)]          # the retry is cold, at the same t0
+    assert sched.solve_retries == {2: 13}
+    assert sched.engine_summary()["retries"] == {"2": 13}
+
+
+def test_a_failed_retry_holds_and_retry_off_does_not_retry():
+    sched, built = _retry_sched({12, 13})
+    _fly(sched, 10.0)
+    assert not sched.solutions[1].success and sched.solution.solution_id == 1
+    assert "(first attempt: no)" in sched.solutions[1].message
+    sched, built = _retry_sched({12}, retry_failed_solve=False)
+    _fly(sched, 10.0)
+    assert not sched.solutions[1].success and len(built) == 1 and sched.solve_retries == {}
+
+
+def test_a_factory_without_nodes_is_never_asked_for_a_retry():
+    solver = _Solver(fail_at=[10])
+    solver.for_vehicle = lambda v: _Solver()      # no accepts_nodes
+    sched = GuidanceScheduler(load_vehicle(), GuidanceConfig(), solver=solver)
+    _fly(sched, 10.0)
+    assert not sched.solutions[1].success and sched.solve_retries == {}
+
+
+def _stub_estimates(sched, s_n=1.2, j=1.01):
+    from types import SimpleNamespace
+    from ascent_guidance.fsw.aero_estimator import AeroEstimate
+    from ascent_guidance.fsw.engine_estimator import EngineEstimate
+    sched.aero = SimpleNamespace(estimate=AeroEstimate(s_n, 50, True), update=lambda *a: None)
+    sched.engine = SimpleNamespace(
+        estimate=EngineEstimate(1.0, 50, False, True, 0, j, True), update=lambda *a: None)
+
+
+def test_old_style_factory_gets_no_aero_scale_and_never_raises():
+    """A factory(vehicle) without accepts_nodes: the aero estimate is not used (s = 1
+    recorded), the mass-flow factor is (a scaled vehicle), and nothing escapes step()."""
+    built = []
+
+    def factory(v):
+        built.append(v)
+        return _Solver()
+
+    sched = GuidanceScheduler(load_vehicle(), GuidanceConfig(), solver_factory=factory)
+    _stub_estimates(sched)
+    _fly(sched, 20.0)
+    assert set(sched.solve_cn_scale.values()) == {1.0}
+    assert sched.solve_mass_flow_factor[2] == 1.01 and all(s.success for s in sched.solutions)
+    assert built[-1].isp1 == pytest.approx(1.01 * load_vehicle().isp1, rel=1e-15)
+
+
+def test_plain_solver_records_the_nominal_model():
+    sched = GuidanceScheduler(load_vehicle(), GuidanceConfig(), solver=_Solver())
+    _stub_estimates(sched)
+    _fly(sched, 10.0)
+    assert sched.solve_mass_flow_factor == {1: 1.0, 2: 1.0}
+    assert sched.solve_engine_k == {1: 1.0, 2: 1.0} and sched.solve_cn_scale == {1: 1.0, 2: 1.0}
+
+
+def test_axis_of_a_delayed_sample_is_the_command_before_its_source_time():
+    sched = GuidanceScheduler(load_vehicle(), GuidanceConfig(), solver=_Solver())
+    _fly(sched, 3.0)
+    cmds = {c.t_ns: c.body_axis for c in sched.commands}
+    _same(sched._axis_at(int(1.5 * S)), cmds[S])       # commanded at 1 s, held to 2 s
+    _same(sched._axis_at(2 * S), cmds[S])              # a command at t acts after the sample
+    _same(sched._axis_at(int(2.1 * S)), cmds[2 * S])

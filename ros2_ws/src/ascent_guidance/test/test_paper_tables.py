@@ -189,3 +189,17 @@ def test_outer_history_is_used_when_the_core_provides_it():
     assert [it.t_co for it in its.iterates] == [80.0, 81.0, 82.0, 83.0]
     t, th = its.iterates[0].pitch_profile()
     assert np.allclose(th, math.asin(0.6))
+
+
+def test_recording_solver_keeps_one_call_per_update():
+    """A retried update (same t0, cold) replaces its first attempt; other calls are kept."""
+    from types import SimpleNamespace
+    from ascent_guidance.fsw import GuidanceConfig
+    from ascent_guidance.paper_replay import RecordingSolver
+    from vehicle_sim.vehicle import load_vehicle
+    rec = RecordingSolver(load_vehicle(), GuidanceConfig())
+    p = lambda t0: SimpleNamespace(t0=t0)                     # noqa: E731
+    rec.calls[:] = [(p(0.0), None, "launch"), (p(10.0), "w", "first"), (p(10.0), None, "retry"),
+                    (p(20.0), "w", "next"), (None, "w", SimpleNamespace(t0=30.0))]
+    kept = [c[2] for c in rec.per_solution()]
+    assert kept == ["launch", "retry", "next", rec.calls[4][2]]

@@ -2,7 +2,8 @@
 
     scripts/campaign --runs N [--workers W | --scheduler tcp://HOST:PORT] [--seed S]
                      [--out DIR] [--case 1..6] [--nodes 4..200] [--dispersions FILE.json]
-                     [--disable GROUP[,GROUP]] [--retry-failed] [--no-progress] [--no-plots]
+                     [--disable GROUP[,GROUP]] [--nav-filter kalman|none] [--retry-failed]
+                     [--no-progress] [--no-plots]
 
 Writes DIR (default ``runs/campaign-case<C>-seed<S>``): manifest.json, runs.jsonl (one line
 per run, streamed), campaign.json (dispersion table, rates, percentiles, Table 2 comparison,
@@ -59,6 +60,9 @@ def parser() -> argparse.ArgumentParser:
                          '{"thrust_factor": {"distribution": "normal", "mean": 1, "sigma": 0.02}}')
     ap.add_argument("--disable", default="", metavar="GROUPS",
                     help=f"comma-separated groups kept nominal: {','.join(GROUPS)}")
+    ap.add_argument("--nav-filter", choices=("kalman", "none"), default="kalman",
+                    help="navigation: the Kalman filter blending the noisy fixes with the "
+                         "accelerometer (default), or the noisy fixes themselves")
     ap.add_argument("--retry-failed", action="store_true", help="re-fly runs recorded as failed")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--no-plots", action="store_true", help="no plots/")
@@ -80,7 +84,7 @@ def main(argv=None) -> int:
     from .driver import CampaignConfig, run_campaign
     try:
         disabled = tuple(s.strip() for s in a.disable.split(",") if s.strip())
-        model = load_model(a.dispersions, disabled)
+        model = load_model(a.dispersions, disabled, nav_filter=a.nav_filter)
         cfg = CampaignConfig(runs=a.runs, seed=a.seed, case=a.case, nodes=a.nodes, model=model,
                              out=a.out or f"runs/campaign-case{a.case}-seed{a.seed}",
                              workers=a.workers, scheduler=a.scheduler,

@@ -19,8 +19,8 @@ cn_scale                 normal    1, 0.10        C_N of Eq. 46 (and its partial
 wind_scale               uniform   0, 1.5         wind profile speed (x the base case's scale)
 wind_direction_deg       uniform   0, 360         direction the wind blows from (CW from N)
 density_scale            normal    1, 0.05        US76 density in q (Eq. 44)
-nav_position_sigma_m     constant  10             Navigator white noise per axis [m]
-nav_velocity_sigma_m_s   constant  0.1            Navigator white noise per axis [m/s]
+nav_position_sigma_m     constant  10             navigation fix noise per axis [m]
+nav_velocity_sigma_m_s   constant  0.1            navigation fix noise per axis [m/s]
 nav_seed                 integer   0, 2^63 - 1    seed of the Navigator's noise generator
 =======================  ========  =============  ==========================================
 
@@ -28,7 +28,11 @@ The wind profile is the base case's (KSC mean or shear); for a calm base case (1
 mean profile is used (``DispersionModel.calm_wind_profile``). The guidance keeps the nominal
 vehicle and its own environment (no wind); thrust, Isp, mass, aero and density dispersions go
 through the :class:`vehicle_sim.cases.CaseConfig` dispersion hooks, navigation errors through
-:class:`ascent_guidance.fsw.NavConfig`. A disabled group (``thrust, isp, mass, aero, wind,
+:class:`ascent_guidance.fsw.NavConfig`: the noisy truth sample is a position / velocity *fix*
+that the navigation filter (``nav_filter='kalman'``, default; ``NavConfig.filter``) blends
+with the accelerometer, as a launch vehicle's INS/GNSS navigation does; ``nav_filter='none'``
+hands the noisy fix itself to guidance (the white-noise model of the first campaigns). A
+disabled group (``thrust, isp, mass, aero, wind,
 density, nav``) keeps its nominal value (the draw is still made, so the other groups do not
 change).
 """
@@ -140,6 +144,7 @@ class DispersionModel:
     table: tuple[Dispersion, ...] = DEFAULT_TABLE
     disabled: tuple[str, ...] = ()
     calm_wind_profile: str = "ksc"
+    nav_filter: str = "kalman"
 
     def __post_init__(self) -> None:
         names = [d.name for d in self.table]
@@ -150,6 +155,8 @@ class DispersionModel:
             if g not in GROUPS:
                 raise CampaignError(f"disable: {g!r} not one of {', '.join(GROUPS)}")
         object.__setattr__(self, "disabled", tuple(sorted(set(self.disabled))))
+        if self.nav_filter not in ("kalman", "none"):
+            raise CampaignError(f"nav_filter: {self.nav_filter!r} not one of kalman, none")
         if self.calm_wind_profile not in ("ksc", "shear"):
             raise CampaignError(f"calm_wind_profile: {self.calm_wind_profile!r} not one of "
                                 "ksc, shear")
@@ -187,8 +194,10 @@ class DispersionModel:
             repl.update(wind_kind=kind, wind_scale=b.wind_scale * v["wind_scale"],
                         wind_direction_deg=v["wind_direction_deg"])
         case_cfg = dataclasses.replace(b, **repl)
+        noisy = v["nav_position_sigma_m"] > 0.0 or v["nav_velocity_sigma_m_s"] > 0.0
         nav = NavConfig(position_sigma_m=v["nav_position_sigma_m"],
-                        velocity_sigma_m_s=v["nav_velocity_sigma_m_s"], seed=int(v["nav_seed"]))
+                        velocity_sigma_m_s=v["nav_velocity_sigma_m_s"], seed=int(v["nav_seed"]),
+                        filter=self.nav_filter if noisy else "none")
         return case_cfg, nav
 
     def describe(self) -> dict:
@@ -196,6 +205,7 @@ class DispersionModel:
         return {"seeding": "row k drawn from SeedSequence([seed, run_id]).spawn(n_rows)[k]",
                 "disabled_groups": list(self.disabled),
                 "calm_wind_profile": self.calm_wind_profile,
+                "nav_filter": self.nav_filter,
                 "rows": [d.table_row() for d in self.table]}
 
     def fingerprint(self) -> str:
@@ -207,7 +217,8 @@ _PARAM_NAMES = {"normal": ("mean", "sigma"), "uniform": ("low", "high"),
                 "constant": ("value",), "integer": ("low", "high")}
 
 
-def model_from_mapping(doc: Any, disabled=(), source: str = "<dict>") -> DispersionModel:
+def model_from_mapping(doc: Any, disabled=(), source: str = "<dict>",
+                       nav_filter: str = "kalman") -> DispersionModel:
     """A model whose rows are overridden by ``doc``: {name: {"distribution": ...,
     <parameters>}} with parameters mean/sigma (normal), low/high (uniform, integer) or value
     (constant). Unknown names or keys are refused with one line."""
@@ -237,13 +248,14 @@ def model_from_mapping(doc: Any, disabled=(), source: str = "<dict>") -> Dispers
             if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
                 raise CampaignError(f"{source}: {name}.{k}: expected a finite number")
         rows[name] = dataclasses.replace(rows[name], distribution=dist, a=vals[0], b=vals[1])
-    return DispersionModel(tuple(rows[d.name] for d in DEFAULT_TABLE), tuple(disabled))
+    return DispersionModel(tuple(rows[d.name] for d in DEFAULT_TABLE), tuple(disabled),
+                           nav_filter=nav_filter)
 
 
-def load_model(path: str | None = None, disabled=()) -> DispersionModel:
+def load_model(path: str | None = None, disabled=(), nav_filter: str = "kalman") -> DispersionModel:
     """The default model, or one overridden by the JSON file ``path``."""
     if path is None:
-        return DispersionModel(DEFAULT_TABLE, tuple(disabled))
+        return DispersionModel(DEFAULT_TABLE, tuple(disabled), nav_filter=nav_filter)
     try:
         with open(path, encoding="utf-8") as fh:
             doc = json.load(fh)
@@ -252,4 +264,4 @@ def load_model(path: str | None = None, disabled=()) -> DispersionModel:
     except json.JSONDecodeError as exc:
         raise CampaignError(f"dispersions: {path} is not valid JSON (line {exc.lineno})") \
             from None
-    return model_from_mapping(doc, disabled, source=path)
+    return model_from_mapping(doc, disabled, source=path, nav_filter=nav_filter)

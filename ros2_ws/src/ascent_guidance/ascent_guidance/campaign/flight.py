@@ -9,6 +9,8 @@ The record (one line of ``runs.jsonl``), SI units:
 * ``terminal_errors``: altitude [m], lateral_position [m], lateral_velocity [m/s],
   flight_path_angle [rad], speed [m/s] (``fsw.flightlog.terminal_errors``; null without MECO);
 * ``n_solves`` (launch solve + re-solves), ``n_failed_solves``, ``all_solves_converged``,
+  ``n_retried_solves`` (solves whose first attempt failed and were retried cold with one
+  more node, ``fsw.scheduler``; counted converged if the retry converged),
   ``converged`` (every guidance update converged and MECO reached), ``failed_solves``
   ([{"t0", "message"}] of the solves that did not converge);
 * ``solve_times`` [s] and ``wall_time_s`` [s]: wall clock, the only non-deterministic fields;
@@ -31,7 +33,7 @@ __all__ = ["RunSpec", "run_one", "failed_record", "code_fingerprint", "DETERMINI
 # fields that must be identical for the same (seed, run_id) (everything but wall clock)
 DETERMINISTIC_FIELDS = ("run_id", "seed", "draw", "status", "error", "flight_status", "meco",
                         "t_meco", "terminal_errors", "n_solves", "n_failed_solves",
-                        "all_solves_converged", "converged")
+                        "all_solves_converged", "n_retried_solves", "converged")
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,7 @@ def failed_record(seed: int, run_id: int, exc: BaseException, draw=None,
     return {"run_id": int(run_id), "seed": int(seed), "draw": draw, "status": "failed",
             "error": f"{type(exc).__name__}: {msg}", "flight_status": None, "meco": False,
             "t_meco": None, "terminal_errors": None, "n_solves": 0, "n_failed_solves": 0,
+            "n_retried_solves": 0,
             "all_solves_converged": False, "converged": False, "solve_times": [],
             "failed_solves": [], "code": None,
             "wall_time_s": wall_time_s}
@@ -102,6 +105,7 @@ def run_one(spec: RunSpec, fly=None) -> dict:
                "meco": log.meco is not None, "t_meco": None, "terminal_errors": None,
                "n_solves": len(ok), "n_failed_solves": ok.count(False),
                "all_solves_converged": bool(ok) and all(ok),
+               "n_retried_solves": len(log.meta.get("engine_estimate", {}).get("retries", {})),
                "solve_times": [float(t) for t in sols.get("solve_time", [])],
                "failed_solves": [{"t0": float(sols["t0"][j]),
                                   "message": str(log.solution_messages[j]).splitlines()[0]

@@ -6,7 +6,10 @@ and of the wall-clock time of every guidance solve. Rates are over all runs of t
 (failed runs count as not converged):
 
 * ``convergence_rate``: runs whose every guidance update converged *and* that reached MECO;
-* ``meco_rate`` and ``all_solves_converged_rate`` separately.
+* ``meco_rate`` and ``all_solves_converged_rate`` separately;
+* ``n_retried_solves`` / ``runs_with_retried_solves``: guidance updates whose first attempt
+  failed and that were retried cold with one more node (``fsw.scheduler``), and the runs that
+  had one (a retried update that converged counts as converged).
 
 Table 2 (Calise, Melamed & Lee 1998, closed loop, perfect navigation): the bound of each
 terminal error is the largest |error| printed for the six cases in that column
@@ -70,6 +73,9 @@ def summarize(records: dict[int, dict], n_runs: int) -> dict:
            "convergence_rate": sum(1 for r in recs if r.get("converged")) / n,
            "meco_rate": len(meco) / n,
            "all_solves_converged_rate": sum(1 for r in recs if r.get("all_solves_converged")) / n,
+           "n_retried_solves": sum(int(r.get("n_retried_solves") or 0) for r in recs),
+           "runs_with_retried_solves": [r["run_id"] for r in recs
+                                        if r.get("n_retried_solves")][:200],
            "failures": [{"run_id": r["run_id"], "error": r.get("error")}
                         for r in recs if r.get("status") != "ok"][:50],
            "not_converged_run_ids": [r["run_id"] for r in recs if not r.get("converged")][:200],

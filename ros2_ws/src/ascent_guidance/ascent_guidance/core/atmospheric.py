@@ -40,11 +40,12 @@ import numpy as np
 
 from vehicle_sim import atmosphere as vs_atmosphere
 from vehicle_sim import gravity as vs_gravity
-from vehicle_sim.aero import default_aero
+from vehicle_sim.aero import ScaledAero, default_aero
 from vehicle_sim.atmosphere import us76
 from vehicle_sim.dynamics import aero_forces
 from vehicle_sim.winds import make_wind
 
+from .grid import monitor_points
 from .segments import PH_BOTH, PH_LIMIT
 
 
@@ -59,6 +60,7 @@ from .segments import PH_BOTH, PH_LIMIT
 KINK_BLEND_M = 100.0
 _KINKS = np.array([vs_atmosphere._geometric(H) for H in vs_atmosphere._H_BASE[2:]]
                   + [vs_atmosphere.H_CEILING])
+_KINKS_LIST = [float(k) for k in _KINKS]
 
 
 def continuous_slopes(h, atm):
@@ -80,6 +82,39 @@ def continuous_slopes(h, atm):
     return drho, dp, da
 
 
+def _cross(a, b):
+    """np.cross(a, b) for one vector a (3,) and rows b (n, 3): the same products and
+    differences in the same order (bit for bit np.cross), without its axis handling (a
+    quarter of the cost on the few nodes of a solve)."""
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    return np.stack((a[1] * b2 - a[2] * b1, a[2] * b0 - a[0] * b2, a[0] * b1 - a[1] * b0),
+                    axis=-1)
+
+
+class _LastCoefficients:
+    """Aero model proxy for :func:`vehicle_sim.dynamics.aero_forces` that keeps its last
+    ``coefficients`` call (inputs and full result, partials included), so that
+    :meth:`CollocationTerms.nodal` reuses the coefficients the force assembly has just
+    evaluated instead of evaluating the same model on the same inputs a second time."""
+
+    def __init__(self, aero):
+        self.aero, self.last = aero, None
+
+    def coefficients(self, alpha, mach, h):
+        out = self.aero.coefficients(alpha, mach, h)
+        self.last = (alpha, mach, h, out)
+        return out
+
+    def reuse(self, alpha, mach, h):
+        """The kept result if it was computed from these very inputs (``alpha``, ``mach``
+        the same arrays, ``h`` equal bit for bit), else a fresh evaluation."""
+        last = self.last
+        if (last is not None and last[0] is alpha and last[1] is mach
+                and np.array_equal(last[2], h)):
+            return last[3]
+        return self.aero.coefficients(alpha, mach, h)
+
+
 class NodalAtmos:
     """Phase-independent atmospheric quantities at the nodes (nondimensional)."""
 
@@ -93,37 +128,57 @@ class CollocationTerms:
 
     def __init__(self, vehicle, sc, nv, atmosphere: bool, gravity: str, wind: str,
                  hold_tol: float, hold_max: int, ramp: int, x_max: float = 1.0,
-                 linear: bool = False, simpson: bool = False):
+                 linear: bool = False, simpson: bool = False, aero_scale=(1.0, 1.0)):
         self.vehicle, self.sc, self.nv = vehicle, sc, nv
         self.atmosphere, self.gravity = atmosphere, gravity
         self.aero = default_aero() if atmosphere else None
+        if atmosphere and tuple(aero_scale) != (1.0, 1.0):   # (C_A, C_N) factors
+            self.aero = ScaledAero(self.aero, *aero_scale)
         self.wind = make_wind(wind, vehicle=vehicle) if (atmosphere and wind != "none") else None
         self.hold_tol, self.hold_max, self.ramp, self.x_max = hold_tol, hold_max, ramp, x_max
         self.linear = linear
         self.simpson = simpson
         self.k_start = None
         self._p_rl10_last = None
+        self._prefetched = None      # monitor forces evaluated with the nodes (nodal)
+        self._monitor_pts = None     # (seg, traj, coll, points) of monitor_points
+        self._f_rl10 = vehicle.Ae2 / sc.W
         self.p_rl10 = self._p_rl10 if atmosphere else None
 
     # --- RL10 exit-pressure term for the jump (PAPER_NOTES 1) -------------------------------
-    def _p_rl10(self, h_nd):
+    def _p_rl10(self, h_nd, slope=True):
+        """(A_e2 p_a, d(A_e2 p_a)/dh) at the nondimensional altitude ``h_nd``; with
+        ``slope=False`` the slope is not computed (None unless already cached): the jump
+        multiplier itself (every residual of the inner Newton) needs only the value (the
+        scalar US76 path, ~1 us); the slope (the vectorised path, ~40 us) is needed by the
+        Jacobian only, which is evaluated at accepted iterates only."""
         # the jump and its partials (terminal.Jump) ask for the same altitude in turn (the
         # residual, then the Jacobian at the same iterate): the last value is kept
         h_nd = float(h_nd)
         last = self._p_rl10_last
-        if last is not None and last[0] == h_nd:
-            return last[1]
-        h = h_nd * self.sc.r
-        atm = us76(h)
-        _, dp, _ = continuous_slopes(np.array([h]), us76(np.array([h])))
-        f = self.vehicle.Ae2 / self.sc.W
-        out = (f * atm.p, f * float(dp[0]) * self.sc.r)
-        self._p_rl10_last = (h_nd, out)
-        return out
+        if last is None or last[0] != h_nd:
+            last = self._p_rl10_last = [h_nd, self._f_rl10 * us76(h_nd * self.sc.r).p, None]
+        if slope and last[2] is None:
+            h = h_nd * self.sc.r
+            atm = us76(np.array([h]))
+            if min(abs(h - k) for k in _KINKS_LIST) < KINK_BLEND_M:
+                dp = float(continuous_slopes(np.array([h]), atm)[1][0])
+            else:        # continuous_slopes is the analytic slope there (its test, scalar)
+                dp = float(atm.dp_dh[0])
+            last[2] = self._f_rl10 * dp * self.sc.r
+        return last[1], last[2]
 
     # --- nodal values ---------------------------------------------------------------------
-    def nodal(self, t_nd, R_nd, V_nd, P_nd) -> NodalAtmos:
+    def nodal(self, t_nd, R_nd, V_nd, P_nd, extra=None) -> NodalAtmos:
+        """Nodal atmospheric quantities at the points (R_nd, V_nd, P_nd) at time t_nd[0].
+
+        ``extra``: None or (t, R, V, P) of more points (those of the node-placement monitor,
+        :func:`.grid.monitor_points`) whose :meth:`forces` are evaluated in the same
+        vectorised model calls (one call of the vehicle_sim models instead of two; the
+        models are elementwise, so the numbers are those of separate calls) and kept for
+        the next :meth:`forces` call on exactly those points."""
         sc, veh = self.sc, self.vehicle
+        self._prefetched = None
         n = R_nd.shape[0]
         R = R_nd * sc.r
 
@@ -141,11 +196,18 @@ class CollocationTerms:
             return NodalAtmos(zn, z3, z3, z3, zn, zn, gc, GP, one_r)
         b = P_nd / np.linalg.norm(P_nd, axis=1, keepdims=True)
         t_si = float(t_nd[0] * sc.t)
-        af = aero_forces(R, V, b, t_si, veh, self.aero, self.wind)
-        h = r - veh.r_e
-        atm = us76(h)
+        rec = _LastCoefficients(self.aero)
+        both = None
+        if extra is not None and float(extra[0][0] * sc.t) == t_si:
+            both = self._with_extra(R, V, b, r, t_si, rec, extra)
+        if both is None:
+            af = aero_forces(R, V, b, t_si, veh, rec, self.wind)
+            h = r - veh.r_e
+            atm = us76(h)
+            co = rec.reuse(af.alpha, af.mach, h)
+        else:
+            af, h, atm, co = both
         drho_dh, dp_dh, da_dh = continuous_slopes(h, atm)
-        co = self.aero.coefficients(af.alpha, af.mach, h)
         Vr = af.V_r
         s = np.linalg.norm(Vr, axis=1)
         moving = s > 1e-9
@@ -164,7 +226,7 @@ class CollocationTerms:
         # dA/dh
         dA_dh = S * (0.5 * drho_dh * s * s * co.CA
                      + q * (co.dCA_dh - co.dCA_dM * af.mach * da_dh / atm.a))
-        g_R = np.cross(veh.omega_vec, g_u) + dA_dh[:, None] * one_r
+        g_R = _cross(veh.omega_vec, g_u) + dA_dh[:, None] * one_r
         if self.wind is not None and not self.wind.calm:
             g_R -= np.einsum("nij,ni->nj", self._wind_jac(R, t_si), g_u)
         W = sc.W
@@ -175,17 +237,58 @@ class CollocationTerms:
         return NodalAtmos(A, N1n, g_u * sc.v / W, g_R * sc.r / W, pa,
                           sc.pressure(dp_dh) * sc.r, gc, GP, one_r)
 
+    def monitor_points(self, seg, traj, coll):
+        """:func:`.grid.monitor_points`, kept for the last (seg, traj, coll) (the same
+        objects: the prefetch in :meth:`raw_terms` and the monitor's own call)."""
+        last = self._monitor_pts
+        if last is not None and last[0] is seg and last[1] is traj and last[2] is coll:
+            return last[3]
+        pts = monitor_points(seg, traj, coll)
+        self._monitor_pts = (seg, traj, coll, pts)
+        return pts
+
+    def _with_extra(self, R, V, b, r, t_si, rec, extra):
+        """The model calls of :meth:`nodal` on its n points and the ``extra`` points at
+        once: (af, h, atm, coefficients) of the n points, the forces of the extra points
+        kept in ``_prefetched``; None if a model rejects an extra point (then the monitor
+        meets the same error in its own call, as without the prefetch)."""
+        sc, veh = self.sc, self.vehicle
+        n = R.shape[0]
+        _, Rx_nd, Vx_nd, Px_nd = extra
+        Rx = Rx_nd * sc.r
+        rx = np.linalg.norm(Rx, axis=1)
+        bx = Px_nd / np.linalg.norm(Px_nd, axis=1, keepdims=True)
+        try:
+            af = aero_forces(np.concatenate([R, Rx]), np.concatenate([V, Vx_nd * sc.v]),
+                             np.concatenate([b, bx]), t_si, veh, rec, self.wind)
+            h = np.concatenate([r, rx]) - veh.r_e
+            atm = us76(h)
+        except ValueError:
+            return None
+        co = rec.reuse(af.alpha, af.mach, h)
+        W = sc.W
+        self._prefetched = (t_si, Rx_nd, Vx_nd, Px_nd,
+                            (af.A[n:] / W, (af.N[n:] / W)[:, None] * af.one_n[n:],
+                             sc.pressure(atm.p[n:])))
+        return (type(af)(*(x[:n] for x in af)), h[:n], type(atm)(*(x[:n] for x in atm)),
+                type(co)(*(x[:n] for x in co)))
+
     def forces(self, t_nd, R_nd, V_nd, P_nd):
         """(A, N 1_n, p_a) of :meth:`nodal` alone (atmosphere on), without the gradients and
         gravity terms: the same operations on the same inputs, so bit-identical to those
         fields of :meth:`nodal`, at about half its cost (the node-placement monitor of
         :mod:`.grid`, sampled on every outer iterate, needs only these)."""
         sc, veh = self.sc, self.vehicle
+        pre, self._prefetched = self._prefetched, None
+        t_si = float(t_nd[0] * sc.t)
+        if (pre is not None and pre[0] == t_si and np.array_equal(pre[1], R_nd)
+                and np.array_equal(pre[2], V_nd) and np.array_equal(pre[3], P_nd)):
+            return pre[4]      # evaluated with the nodes (nodal, ``extra``)
         R = R_nd * sc.r
         V = V_nd * sc.v
         r = np.linalg.norm(R, axis=1)
         b = P_nd / np.linalg.norm(P_nd, axis=1, keepdims=True)
-        af = aero_forces(R, V, b, float(t_nd[0] * sc.t), veh, self.aero, self.wind)
+        af = aero_forces(R, V, b, t_si, veh, self.aero, self.wind)
         W = sc.W
         return (af.A / W, (af.N / W)[:, None] * af.one_n,
                 sc.pressure(us76(r - veh.r_e).p))
@@ -218,7 +321,7 @@ class CollocationTerms:
         return out + P_nd
 
     # --- interval values (raw, unfiltered) -----------------------------------------------------
-    def raw_terms(self, seg, traj, lam_nodes, coll=None):
+    def raw_terms(self, seg, traj, lam_nodes, coll=None, prefetch_monitor=False):
         """Per-interval averages and the lagged mass-law data, as one dict of arrays.
 
         ``simpson`` (collocation='simpson'): the constant of interval i is the Simpson mean
@@ -226,7 +329,11 @@ class CollocationTerms:
         average; the midpoint state comes from the cubic Hermite interpolant of the nodal
         R, V and V' = -R + f 1_p + p_V (``coll``: the terms the trajectory was propagated
         with), the midpoint costate P_mid from the propagation itself, and all nodes and
-        midpoints go through one vectorised call of the vehicle_sim models."""
+        midpoints go through one vectorised call of the vehicle_sim models.
+
+        ``prefetch_monitor``: the node-placement monitor will be sampled along this
+        trajectory (:func:`.grid.sample_monitor`, same ``coll``): its points go through
+        the same model calls as the nodes (:meth:`nodal`, ``extra``)."""
         nv = self.nv
         kind = seg.kind
         lim = kind == PH_LIMIT
@@ -252,14 +359,18 @@ class CollocationTerms:
             lam_all = np.concatenate([lam_nodes, lam_mid])
             m_all = np.concatenate([seg.m, seg.m_mid])
         else:
-            na = self.nodal(seg.t, traj.R, traj.V, traj.P)
+            extra = self.monitor_points(seg, traj, coll) if prefetch_monitor else None
+            na = self.nodal(seg.t, traj.R, traj.V, traj.P, extra=extra)
             Pall, lam_all, m_all = traj.P, lam_nodes, seg.m
 
-        def end(idx):
-            return phase_terms(nv, na, idx, kind, m_all[idx], Pall, lam_all)
+        def end(idx, k=kind):
+            return phase_terms(nv, na, idx, k, m_all[idx], Pall, lam_all)
 
-        pl, vl, rl, Dl = end(np.arange(n))
-        pr, vr, rr, Dr = end(np.arange(1, n + 1))
+        # both ends of every interval in one evaluation (elementwise: the same numbers as
+        # two calls), split into left (nodes 0..n-1) and right (1..n) ends
+        both = end(np.concatenate([np.arange(n), np.arange(1, n + 1)]),
+                   np.concatenate([kind, kind]))
+        (pl, vl, rl, Dl), (pr, vr, rr, Dr) = zip(*((x[:n], x[n:]) for x in both))
         if self.linear:
             ends = {"pV_l": pl, "pV_r": pr, "qV_l": vl, "qV_r": vr, "qR_l": rl, "qR_r": rr}
         elif simpson:

@@ -80,43 +80,13 @@ def sample_monitor(terms, nv, seg, traj, coll=None):
     (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r) the solution was propagated with (None: vacuum)."""
     if terms is None or not terms.atmosphere:
         return None
-    t, R, V, P = seg.t, traj.R, traj.V, traj.P
-    n = seg.tau.size
-    if n == 0:
+    pts = terms.monitor_points(seg, traj, coll)     # = monitor_points (kept by terms)
+    if pts is None:
         return None
-    s = np.linspace(0.0, 1.0, SUBSTEPS + 1)[None, :]         # both ends of each interval
+    ts, Rs, Vs, Ps = pts
+    t, n, S1 = seg.t, seg.tau.size, SUBSTEPS + 1
+    s = _hermite_basis(SUBSTEPS)[0]
     tau = seg.tau[:, None]
-    un = P / np.linalg.norm(P, axis=1, keepdims=True)
-    acc_l = -R[:-1] + seg.f[:-1, None] * un[:-1]            # V' (Eqs. 2, 35)
-    acc_r = -R[1:] + seg.f_end[:, None] * un[1:]
-    coll_q = None
-    if coll is not None:
-        acc_l = acc_l + coll[0]
-        acc_r = acc_r + (coll[0] if len(coll) == 3 else coll[1])
-        if len(coll) == 6:
-            coll_q = tuple(coll[2:6])
-    h00 = 2 * s ** 3 - 3 * s ** 2 + 1
-    h10 = s ** 3 - 2 * s ** 2 + s
-    h01 = -2 * s ** 3 + 3 * s ** 2
-    h11 = s ** 3 - s ** 2
-
-    def herm(y0, y1, d0, d1):
-        return (h00[..., None] * y0[:, None] + (h10 * tau)[..., None] * d0[:, None]
-                + h01[..., None] * y1[:, None] + (h11 * tau)[..., None] * d1[:, None])
-
-    S1 = SUBSTEPS + 1
-    Rs = herm(R[:-1], R[1:], V[:-1], V[1:]).reshape(-1, 3)
-    Vs = herm(V[:-1], V[1:], acc_l, acc_r).reshape(-1, 3)
-    ts = (t[:-1, None] + s * tau).ravel()
-    # costate in closed form from the interval's left node (Eqs. 28/36)
-    j = np.repeat(np.arange(n), S1)
-    d = (ts - t[j])[:, None]
-    z = (P[j] + 1j * traj.W[j]) * np.exp(-1j * d)
-    if coll_q is not None:
-        ql = coll_q[0][j] + 1j * coll_q[2][j]
-        qr = coll_q[1][j] + 1j * coll_q[3][j]
-        z = z + ql * ((1.0 - np.exp(-1j * d)) / 1j) + (qr - ql) * (_K(d) / seg.tau[j][:, None])
-    Ps = z.real
     kind = np.repeat(seg.kind, S1)          # each interval with its own phase (A_e, limit)
     ms = np.interp(ts, t, seg.m)
     A, N1n, pa = terms.forces(ts, Rs, Vs, Ps)     # = those fields of terms.nodal, cheaper
@@ -131,18 +101,81 @@ def sample_monitor(terms, nv, seg, traj, coll=None):
     return edges, M
 
 
+_BASIS: dict = {}
+
+
+def _hermite_basis(k: int):
+    """(s (1, k+1), h00, h01 (1, k+1, 1), h10, h11 (1, k+1)): the sample fractions of
+    :func:`sample_monitor` and the cubic Hermite basis at them (cached per k)."""
+    b = _BASIS.get(k)
+    if b is None:
+        s = np.linspace(0.0, 1.0, k + 1)[None, :]         # both ends of each interval
+        h00 = 2 * s ** 3 - 3 * s ** 2 + 1
+        h10 = s ** 3 - 2 * s ** 2 + s
+        h01 = -2 * s ** 3 + 3 * s ** 2
+        h11 = s ** 3 - s ** 2
+        b = _BASIS[k] = (s, h00[..., None], h10, h01[..., None], h11)
+    return b
+
+
+def monitor_points(seg, traj, coll=None):
+    """The sample points of :func:`sample_monitor` along a solution: (ts, Rs, Vs, Ps),
+    SUBSTEPS + 1 per interval (both ends), or None (no interval)."""
+    t, R, V, P = seg.t, traj.R, traj.V, traj.P
+    n = seg.tau.size
+    if n == 0:
+        return None
+    s, h00, h10, h01, h11 = _hermite_basis(SUBSTEPS)
+    tau = seg.tau[:, None]
+    un = P / np.linalg.norm(P, axis=1, keepdims=True)
+    acc_l = -R[:-1] + seg.f[:-1, None] * un[:-1]            # V' (Eqs. 2, 35)
+    acc_r = -R[1:] + seg.f_end[:, None] * un[1:]
+    coll_q = None
+    if coll is not None:
+        acc_l = acc_l + coll[0]
+        acc_r = acc_r + (coll[0] if len(coll) == 3 else coll[1])
+        if len(coll) == 6:
+            coll_q = tuple(coll[2:6])
+    h10t = (h10 * tau)[..., None]
+    h11t = (h11 * tau)[..., None]
+
+    def herm(y0, y1, d0, d1):
+        return (h00 * y0[:, None] + h10t * d0[:, None] + h01 * y1[:, None]
+                + h11t * d1[:, None])
+
+    S1 = SUBSTEPS + 1
+    Rs = herm(R[:-1], R[1:], V[:-1], V[1:]).reshape(-1, 3)
+    Vs = herm(V[:-1], V[1:], acc_l, acc_r).reshape(-1, 3)
+    ts = (t[:-1, None] + s * tau).ravel()
+    # costate in closed form from the interval's left node (Eqs. 28/36)
+    j = np.repeat(np.arange(n), S1)
+    d = (ts - t[j])[:, None]
+    e = np.exp(-1j * d)
+    z = (P[j] + 1j * traj.W[j]) * e
+    if coll_q is not None:
+        ql = coll_q[0][j] + 1j * coll_q[2][j]
+        qr = coll_q[1][j] + 1j * coll_q[3][j]
+        z = z + ql * ((1.0 - e) / 1j) + (qr - ql) * (_K(d, e) / seg.tau[j][:, None])
+    return ts, Rs, Vs, z.real
+
+
 def fractions(grid, ta: float, tb: float, n: int):
     """Node fractions (n+1,) of [ta, tb] with equal integrals of rho between nodes (M
     extended as a constant outside its range); None (equal split) when degenerate."""
     if grid is None or n < 2 or not tb > ta:
         return None
     edges, M = grid
-    inner = edges[(edges > ta) & (edges < tb)]
-    x = np.concatenate([[ta], inner, [tb]])
+    # edges strictly increasing (sample_monitor): the edges inside (ta, tb) are a slice
+    i0, i1 = np.searchsorted(edges, (ta, tb), side="right")
+    if i1 > i0 and edges[i1 - 1] == tb:
+        i1 -= 1
+    x = np.empty(i1 - i0 + 2)
+    x[0], x[-1] = ta, tb
+    x[1:-1] = edges[i0:i1]
     mid = 0.5 * (x[:-1] + x[1:])
-    k = np.clip(np.searchsorted(edges, mid, side="right") - 1, 0, M.size - 1)
+    k = np.minimum(np.maximum(np.searchsorted(edges, mid, side="right") - 1, 0), M.size - 1)
     w = M[k]
-    dx = np.diff(x)
+    dx = x[1:] - x[:-1]
     mean = float(w @ dx) / (tb - ta)
     if not mean > 0.0:
         return None

@@ -22,6 +22,13 @@ class NewtonResult:
     history: list
 
 
+def _inf_norm(F) -> float:
+    """max |F|, or inf unless every entry is finite (one reduction: a NaN or an infinite
+    entry makes the maximum NaN or inf)."""
+    m = float(np.abs(F).max())
+    return m if m < np.inf else np.inf
+
+
 def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
     """Solve fun(x)[0] = 0.
 
@@ -35,7 +42,7 @@ def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
         F, aux = fun(x)
     except (FloatingPointError, ValueError, np.linalg.LinAlgError) as exc:
         return NewtonResult(x, np.full(x.size, np.nan), None, 0, False, f"residual failed: {exc}", history)
-    nF = float(np.max(np.abs(F))) if np.all(np.isfinite(F)) else np.inf
+    nF = _inf_norm(F)
     history.append(nF)
     for it in range(1, max_iter + 1):
         if nF <= tol:
@@ -57,7 +64,7 @@ def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
             xn = x + s * dx
             try:
                 Fn, auxn = fun(xn)
-                nFn = float(np.max(np.abs(Fn))) if np.all(np.isfinite(Fn)) else np.inf
+                nFn = _inf_norm(Fn)
             except (FloatingPointError, ValueError, np.linalg.LinAlgError):
                 nFn = np.inf
             if nFn < nF:

@@ -172,6 +172,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     outer_res = 0.0
     k = 0
     its: list = []
+    filt_packed = (None, None)       # (st.filt, pack(st.filt)) when this loop set st.filt
     phase = "vacuum" if terms is None else "atmosphere"
     for k in range(1, opts["max_outer_iterations"] + 1):
         seg = build_segments(nv, t0, m0, rl10_on, on_limit, st.t_co, st.counts, n_intervals,
@@ -238,13 +239,18 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
         d_coll, coll_scale, x = 0.0, 1.0, 1.0
         if terms is not None:
             try:
-                raw = terms.raw_terms(seg, tr, lam, st.coll)
+                # the monitor's points with the nodes when _node_shift will sample it
+                raw = terms.raw_terms(seg, tr, lam, st.coll, prefetch_monitor=(
+                    nr.ok and seg.ok and st.grid is not None and opts.get("regrid") is None
+                    and opts.get("monitor") is not None))
             except (ValueError, FloatingPointError) as exc:
                 msg = f"outer iteration {k}: model evaluation failed ({exc})"
                 break
             x = terms.gain(st, k, dt_co)
             old = st.filt if st.filt is not None else {kk: np.zeros_like(v) for kk, v in raw.items()}
-            yo, go = pack(old), pack(raw)
+            # st.filt set by the last iteration: its packed vector is the one it came from
+            yo = filt_packed[1] if filt_packed[0] is old else pack(old)
+            go = pack(raw)
             d_coll = float(np.max(np.abs(go - yo))) if go.size else 0.0
             coll_scale = 1.0 + float(np.max(np.abs(go))) if go.size else 1.0
             y.append(yo)
@@ -326,6 +332,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             st.t_co, st.lam_m_co = float(yn[0]), float(yn[1])
         if terms is not None:
             st.filt = unpack(yn[n2:], st.raw)
+            filt_packed = (st.filt, yn[n2:])
             apply_filtered(st, st.filt)
     if last is None:
         return OuterOutcome(False, msg or "no iteration completed", st, None, None, None,
@@ -431,8 +438,10 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
         mem.pop(0)
     if len(mem) < 2:
         return y + beta * f
-    dY = np.array([mem[i + 1][0] - mem[i][0] for i in range(len(mem) - 1)]).T
-    dF = np.array([mem[i + 1][1] - mem[i][1] for i in range(len(mem) - 1)]).T
+    Ym = np.array([e[0] for e in mem])
+    Fm = np.array([e[1] for e in mem])
+    dY = (Ym[1:] - Ym[:-1]).T          # columns: differences of successive iterates
+    dF = (Fm[1:] - Fm[:-1]).T
     # least squares through the small Gram matrix (einsum: no multithreaded BLAS call on the
     # tall matrix, which cost 5x on a loaded 2-core machine), lightly regularised
     A = w[:, None] * dF

@@ -41,6 +41,7 @@ WIND_OPTIONS = ("none", "ksc", "shear")
 NODES_RANGE = (4, 200)
 COLLOCATION_OPTIONS = ("constant", "simpson", "linear")
 NODE_GRID_OPTIONS = ("equidistributed", "uniform")
+AERO_SCALE_RANGE = (0.0, 5.0)        # (open, closed] as vehicle_sim.aero.ScaledAero
 
 
 def _finite_vec(name, v):
@@ -67,12 +68,17 @@ def _finite(name, v, lo=-math.inf, hi=math.inf, lo_open=False):
 @dataclass(frozen=True)
 class Environment:
     """Models used by guidance: atmosphere on/off (aero, pressure thrust), gravity
-    'linear' (Eq. 2 only) or 'inverse-square' (adds the compensation term of Eq. 4), and
-    the day-of-launch wind used in the collocation terms ('none', 'ksc', 'shear')."""
+    'linear' (Eq. 2 only) or 'inverse-square' (adds the compensation term of Eq. 4), the
+    day-of-launch wind used in the collocation terms ('none', 'ksc', 'shear'), and scale
+    factors on the Eq. 46 coefficients C_A and C_N of guidance's aero model (1 = the nominal
+    model; the flight software sets them from in-flight estimates, :mod:`..fsw.aero_estimator`;
+    the model is :class:`vehicle_sim.aero.ScaledAero`, as the truth's aero dispersions)."""
 
     atmosphere: bool = True
     gravity: str = "inverse-square"
     wind: str = "none"
+    ca_scale: float = 1.0
+    cn_scale: float = 1.0
 
     def __post_init__(self):
         if not isinstance(self.atmosphere, (bool, np.bool_)):
@@ -83,6 +89,9 @@ class Environment:
         if self.wind not in WIND_OPTIONS:
             raise GuidanceInputError(f"environment.wind: unknown option {self.wind!r} "
                                      f"(allowed: {', '.join(WIND_OPTIONS)})")
+        for name in ("ca_scale", "cn_scale"):
+            object.__setattr__(self, name, _finite(f"environment.{name}", getattr(self, name),
+                                                   *AERO_SCALE_RANGE, lo_open=True))
 
 
 @dataclass(frozen=True)
@@ -381,6 +390,7 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
     terms = None
     if need_terms:
         terms = CollocationTerms(veh, sc, nv, env.atmosphere, env.gravity, env.wind,
+                                 aero_scale=(env.ca_scale, env.cn_scale),
                                  hold_tol=opt.homotopy_hold_s / sc.t,
                                  hold_max=opt.homotopy_hold_max, ramp=opt.homotopy_ramp,
                                  x_max=opt.homotopy_x_max,

@@ -203,15 +203,14 @@ def node_times(seg: Segments, grid) -> np.ndarray:
 def _limit_masses(m0: float, a: float, c1: float, tau: np.ndarray, Ab: np.ndarray):
     """Masses at nodes and midpoints on the limit arc: Eq. 40 (Eq. 34 when A_i = 0)."""
     n = tau.size
-    mn = np.empty(n + 1)
-    mm = np.empty(n)
-    mn[0] = m0
-    for i in range(n):
-        e = math.exp(-a * tau[i] / c1)
-        eh = math.exp(-0.5 * a * tau[i] / c1)
-        mn[i + 1] = ((mn[i] * a + Ab[i]) * e - Ab[i]) / a
-        mm[i] = ((mn[i] * a + Ab[i]) * eh - Ab[i]) / a
-    return mn, mm
+    mn = [float(m0)] + [0.0] * n
+    mm = [0.0] * n
+    for i, (ti, Ai) in enumerate(zip(tau.tolist(), Ab.tolist())):   # floats: same IEEE ops
+        e = math.exp(-a * ti / c1)
+        eh = math.exp(-0.5 * a * ti / c1)
+        mn[i + 1] = ((mn[i] * a + Ai) * e - Ai) / a
+        mm[i] = ((mn[i] * a + Ai) * eh - Ai) / a
+    return np.array(mn), np.array(mm)
 
 
 def _limit_arc_duration(m0: float, mf: float, a: float, c1: float, Ab: np.ndarray):
@@ -222,15 +221,18 @@ def _limit_arc_duration(m0: float, mf: float, a: float, c1: float, Ab: np.ndarra
     tau = c1 / (a * n) * math.log(m0 / mf)
     if not np.any(Ab):
         return tau, True
+    Abl = Ab.tolist()
     for _ in range(30):
         m, dm = m0, 0.0
-        for i in range(n):
-            e = math.exp(-a * tau / c1)
-            m, dm = ((m * a + Ab[i]) * e - Ab[i]) / a, e * (dm - (m * a + Ab[i]) / c1)
+        e = math.exp(-a * tau / c1)           # the same for every interval (equal tau)
+        for Ai in Abl:
+            m, dm = ((m * a + Ai) * e - Ai) / a, e * (dm - (m * a + Ai) / c1)
+        if dm == 0.0:                         # (a non-finite step, as numpy floats)
+            return 1e-9, False
         step = (m - mf) / dm
         tau -= step
-        if not np.isfinite(tau) or tau <= 0:
+        if not math.isfinite(tau) or tau <= 0:
             return 1e-9, False
         if abs(step) < 1e-15 * max(1.0, tau):
             break
-    return tau, True
+    return np.float64(tau), True

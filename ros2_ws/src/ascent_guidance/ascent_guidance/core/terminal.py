@@ -49,32 +49,43 @@ def psi_partials(R, V, P, W, r_fs, one_f):
     one_v = V / vn
     Q = -W
     Qbar = Q - 2.0 * (Q @ one_v) * one_v
-    HV = (_I3 - np.outer(one_v, one_v)) / vn
-    z = np.zeros(3)
-    Psi_R = np.array([R, one_f, z, V, P, z])
-    Psi_V = np.array([z, z, one_f, R, -k2 * Qbar, HV @ P])
-    Psi_P = np.array([z, z, z, z, R, one_v])
-    Psi_W = np.array([z, z, z, z, k2 * V, z])   # = -Psi_Q
-    return np.hstack([Psi_R, Psi_V]), np.hstack([Psi_P, Psi_W])
+    HV = (_I3 - one_v[:, None] * one_v[None, :]) / vn
+    # the rows of A17 assembled in place (the same entries as stacking the row vectors)
+    PS = np.zeros((6, 6))
+    PL = np.zeros((6, 6))
+    PS[0, :3] = R
+    PS[1, :3] = one_f
+    PS[3, :3] = V
+    PS[4, :3] = P
+    PS[2, 3:] = one_f
+    PS[3, 3:] = R
+    PS[4, 3:] = -k2 * Qbar
+    PS[5, 3:] = HV @ P
+    PL[4, :3] = R
+    PL[5, :3] = one_v
+    PL[4, 3:] = k2 * V          # = -Psi_Q
+    return PS, PL
 
 
 class Jump:
     """Jump multiplier at t_co with lagged lambda_m (and exit-pressure term in the atmosphere).
 
-    ``p_rl10(h) -> (A_e2 p_a, d(A_e2 p_a)/dh)`` nondimensional, or None in vacuum.
+    ``p_rl10(h, slope=True) -> (A_e2 p_a, d(A_e2 p_a)/dh)`` nondimensional, or None in
+    vacuum; with ``slope=False`` the second entry may be None (the multiplier alone needs
+    only the value, :meth:`.atmospheric.CollocationTerms._p_rl10`).
     """
 
     def __init__(self, nv, m_co: float, lam_m: float, p_rl10=None):
         self.nv, self.m, self.lam_m, self.p_rl10 = nv, m_co, lam_m, p_rl10
 
-    def _terms(self, R):
+    def _terms(self, R, slope=True):
         if self.p_rl10 is None:
             return 0.0, 0.0
-        return self.p_rl10(np.sqrt(R @ R) - 1.0)
+        return self.p_rl10(np.sqrt(R @ R) - 1.0, slope)
 
     def __call__(self, R, V, P) -> float:
         nv = self.nv
-        D2, _ = self._terms(R)
+        D2, _ = self._terms(R, slope=False)
         one_r = R / np.sqrt(R @ R)
         return (((nv.T2 - D2) * np.sqrt(P @ P) / self.m - self.lam_m * nv.T2 / nv.c2)
                 / (one_r @ V))
@@ -84,7 +95,7 @@ class Jump:
         nv = self.nv
         r = np.sqrt(R @ R)
         one_r = R / r
-        HR = (_I3 - np.outer(one_r, one_r)) / r
+        HR = (_I3 - one_r[:, None] * one_r[None, :]) / r
         D2, dD2 = self._terms(R)
         den = one_r @ V
         pn = np.sqrt(P @ P)
@@ -92,8 +103,8 @@ class Jump:
         pi_P = (nv.T2 - D2) * (P / pn) / (self.m * den)
         pi_V = -pi * one_r / den
         pi_R = -pi * (HR @ V) / den - dD2 * pn / (self.m * den) * one_r
-        dR = np.outer(one_r, pi_R) + pi * HR
-        return dR, np.outer(one_r, pi_V), np.outer(one_r, pi_P)
+        c = one_r[:, None]
+        return c * pi_R[None, :] + pi * HR, c * pi_V[None, :], c * pi_P[None, :]
 
 
 def lambda_m_nodes(nv, seg, traj, D_lr=None, D_f=0.0, PpV_f=0.0):
@@ -123,14 +134,14 @@ def lambda_m_nodes(nv, seg, traj, D_lr=None, D_f=0.0, PpV_f=0.0):
         integ = integ - 0.5 * seg.tau * (D_lr[0] * pn[:-1] / seg.m[:-1] ** 2
                                          + D_lr[1] * pn[1:] / seg.m[1:] ** 2)
     # backward sweep: additive off the limit, multiplicative on it
-    lam = np.empty(n + 1)
-    lam[n] = lam_f
-    for i in range(n - 1, -1, -1):
-        if lim[i]:
-            lam[i] = lam[i + 1] * np.exp(-a * seg.tau[i] / c1)
+    lam = [0.0] * n + [lam_f]
+    tau, integ = seg.tau.tolist(), integ.tolist()    # floats: the same IEEE operations
+    for i, on_lim in zip(range(n - 1, -1, -1), lim[::-1].tolist()):
+        if on_lim:
+            lam[i] = lam[i + 1] * np.exp(-a * tau[i] / c1)
         else:
             lam[i] = lam[i + 1] - integ[i]
-    return lam
+    return np.array(lam, dtype=float)
 
 
 def hamiltonian_vacuum(nv, seg, traj, lam_m):

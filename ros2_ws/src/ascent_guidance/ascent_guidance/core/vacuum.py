@@ -57,7 +57,7 @@ def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory
     -i pi 1_R exp(-i (t - t_co)) is added for t >= t_co, and then the Simpson increments of
     all intervals (Eq. 33) are accumulated in the rotating frame.
     """
-    E, Em, Cn, Cm, cl, cm, cr, pv_inc = _prepared(seg, coll)
+    E, Em, Cn, Cm, cl, cm, cr, pv_inc, rot_co = _prepared(seg, coll)
     n = seg.tau.size
     zc0 = np.asarray(P0, dtype=float) + 1j * np.asarray(W0, dtype=float)
     zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
@@ -87,8 +87,8 @@ def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory
         # the jump -pi 1_R on Q (Eq. 23) is imaginary in z = P - iQ: P(t_co) is unchanged,
         # the intervals of phase 1 keep their increments
         dj = -1j * pi * Rco / np.sqrt(Rco @ Rco)
-        zc[k:] += dj[None, :] * (E[k] / E[k:])[:, None]
-        zm[k:] += dj[None, :] * (E[k] / Em[k:])[:, None]
+        zc[k:] += dj[None, :] * rot_co[0]
+        zm[k:] += dj[None, :] * rot_co[1]
         Pn, Pm = zc.real, zm.real
         un[k + 1:] = units(Pn[k + 1:])
         um[k:] = units(Pm[k:])
@@ -107,8 +107,9 @@ def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory
 def _prepared(seg: Segments, coll):
     """The parts of :func:`propagate` that depend on the nodes and the collocation terms
     only (not on lambda_0): rotations, the forcing of Eq. 36 in closed form, the Simpson
-    weights and Gamma_p p of Eq. 35. Cached on ``seg`` for the ``coll`` object (the inner
-    Newton re-propagates the same nodes and terms for every lambda_0)."""
+    weights, Gamma_p p of Eq. 35 and the rotation of the jump at t_co. Cached on ``seg``
+    for the ``coll`` object (the inner Newton re-propagates the same nodes and terms for
+    every lambda_0)."""
     c = getattr(seg, "_prep", None)
     if c is not None and c[0] is coll:
         return c[1]
@@ -137,15 +138,20 @@ def _prepared(seg: Segments, coll):
     cl = (w * seg.f[:-1] * E[:-1])[:, None]
     cm = (4.0 * w * seg.f_mid * Em)[:, None]
     cr = (w * seg.f_end * E[1:])[:, None]
-    out = (E, Em, Cn, Cm, cl, cm, cr, pv_inc)
+    k = seg.k_co
+    # the jump's rotation exp(-i (t - t_co)) at the nodes and midpoints from t_co on
+    rot_co = None if k is None else ((E[k] / E[k:])[:, None], (E[k] / Em[k:])[:, None])
+    out = (E, Em, Cn, Cm, cl, cm, cr, pv_inc, rot_co)
     seg._prep = (coll, out)
     return out
 
 
-def _K(s):
-    """K(s) = int_0^s exp(-i (s - u)) u du (linear forcing of the phi oscillator)."""
+def _K(s, e=None):
+    """K(s) = int_0^s exp(-i (s - u)) u du (linear forcing of the phi oscillator);
+    ``e``: exp(-i s) if the caller has it already."""
     s = np.asarray(s, dtype=float)
-    e = np.exp(-1j * s)
+    if e is None:
+        e = np.exp(-1j * s)
     return s * (1.0 - e) / 1j - (1.0 + 1j * s) * e + 1.0
 
 

@@ -34,39 +34,64 @@ def _phi(d):
     return np.cos(d) * _PHI_C + np.sin(d) * _PHI_S
 
 
-def _piece_sensitivity(t, tau, P_l, P_m, P_r, f_l, f_m, f_r, G):
-    """dS(t_b) contributed by the thrust integrals of one jump-free piece, for dlambda(t_a)=G.
+def _piece_weights(t, tau, f_l, f_m, f_r):
+    """The lambda_0-independent part of :func:`_piece_sensitivity` for one jump-free piece:
+    (cos(sig - t_a), sin(sig - t_a), sin(t_b - sig), cos(t_b - sig), w) at the Simpson
+    points sig (w: Simpson weight x f)."""
+    ta, tb = t[0], t[-1]
+    sig = np.concatenate([t[:-1], t[:-1] + 0.5 * tau, t[1:]])
+    w = np.concatenate([tau / 6.0 * f_l, 4.0 * tau / 6.0 * f_m, tau / 6.0 * f_r])
+    d = sig - ta
+    th = tb - sig
+    return (np.cos(d)[:, None, None], np.sin(d)[:, None, None], np.sin(th), np.cos(th), w,
+            _phi(tb - ta))
+
+
+def _piece_sensitivity(weights, P_l, P_m, P_r, G):
+    """dS(t_b) contributed by the thrust integrals of one jump-free piece, for dlambda(t_a)=G;
+    ``weights``: :func:`_piece_weights` of the piece.
 
     Returns (6, 6): rows [dR; dV] at the piece end, columns d lambda_0.
     """
-    ta, tb = t[0], t[-1]
-    sig = np.concatenate([t[:-1], t[:-1] + 0.5 * tau, t[1:]])
+    cd, sd, sth, cth, w = weights[:5]
     Pp = np.concatenate([P_l, P_m, P_r])
-    w = np.concatenate([tau / 6.0 * f_l, 4.0 * tau / 6.0 * f_m, tau / 6.0 * f_r])
     pn = np.sqrt(np.einsum("ij,ij->i", Pp, Pp))
     u = Pp / pn[:, None]
     # w f / |P| (I - u u^T) dP,  dP = cos(sig - ta) G_top + sin(sig - ta) G_bot
-    d = sig - ta
-    dP = np.cos(d)[:, None, None] * G[None, :3, :] + np.sin(d)[:, None, None] * G[None, 3:, :]
+    dP = cd * G[None, :3, :] + sd * G[None, 3:, :]
     proj = dP - u[:, :, None] * np.einsum("pk,pkj->pj", u, dP)[:, None, :]
     contrib = (w / pn)[:, None, None] * proj
-    th = tb - sig
-    dR = np.einsum("p,pij->ij", np.sin(th), contrib)
-    dV = np.einsum("p,pij->ij", np.cos(th), contrib)
+    dR = np.einsum("p,pij->ij", sth, contrib)
+    dV = np.einsum("p,pij->ij", cth, contrib)
     return np.vstack([dR, dV])
+
+
+def _pieces(seg):
+    """Jump-free pieces [(a, b, weights)] of ``seg`` (cached on it: the inner Newton
+    evaluates the Jacobian on the same nodes for every lambda_0)."""
+    c = getattr(seg, "_pieces", None)
+    if c is not None:
+        return c
+    t, tau = seg.t, seg.tau
+    N = t.size
+    f_l, f_r, f_m = seg.f[:-1], seg.f_end, seg.f_mid
+    bounds = [(0, N - 1)] if seg.k_co is None else [(0, seg.k_co), (seg.k_co, N - 1)]
+    out = []
+    for a, b in bounds:
+        isl = slice(a, b)
+        out.append((a, b, _piece_weights(t[a:b + 1], tau[isl], f_l[isl], f_m[isl],
+                                         f_r[isl])))
+    seg._pieces = out
+    return out
 
 
 def sensitivities(seg, traj, jump=None, want_co=False):
     """dS_f / d lambda_0 and d lambda_f / d lambda_0 (the Theta blocks of A12); with
     ``want_co`` also dS(t_co-) / d lambda_0 (None when there is no cutoff ahead)."""
-    t, tau = seg.t, seg.tau
-    N = t.size
-    f_l, f_r, f_m = seg.f[:-1], seg.f_end, seg.f_mid
-    pieces = [(0, N - 1)] if seg.k_co is None else [(0, seg.k_co), (seg.k_co, N - 1)]
     dS = np.zeros((6, 6))
     G = np.eye(6)
     dS_co = None
-    for ip, (a, b) in enumerate(pieces):
+    for ip, (a, b, wts) in enumerate(_pieces(seg)):
         if ip == 1:
             dS_co = dS.copy()
             # A10-A11: dW(t_co+) = dW(t_co-) - d(pi 1_R)/dU dU(t_co-)
@@ -77,9 +102,8 @@ def sensitivities(seg, traj, jump=None, want_co=False):
             G[3:] -= dpi1r
         isl = slice(a, b)
         Pn = traj.P[a:b + 1]
-        sens = _piece_sensitivity(t[a:b + 1], tau[isl], Pn[:-1], traj.P_mid[isl], Pn[1:],
-                                  f_l[isl], f_m[isl], f_r[isl], G)
-        ph = _phi(t[b] - t[a])
+        sens = _piece_sensitivity(wts, Pn[:-1], traj.P_mid[isl], Pn[1:], G)
+        ph = wts[5]
         dS = ph @ dS + sens
         G = ph @ G
     if want_co:

@@ -8,6 +8,8 @@ same one line. Times are given in seconds and also exposed as integer nanosecond
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,6 +34,9 @@ def _multiple(obj: Any, name: str, base_ns: int, base_name: str) -> None:
                              f"whole multiple of {base_name} ({base_ns / 1e9:g} s)")
 
 
+NAV_FILTERS = ("none", "kalman")
+
+
 @dataclass(frozen=True)
 class NavConfig:
     """Navigation error model: perfect by default.
@@ -48,6 +53,29 @@ class NavConfig:
     period, and the guidance command period a multiple of it; :meth:`LoopConfig.check_nav`);
     0 = one estimate per truth sample (the sync rate, 10 Hz by default). Noise is drawn only
     for the estimates made; the latency buffer sees every sample.
+
+    filter: 'none' (default) = the estimate is the noisy sample above, bit for bit as before;
+    'kalman' = that noisy sample (same draws, same order) is a position / velocity *fix*
+    z = (R, V) with noise position_sigma_m / velocity_sigma_m_s, blended with the sensed
+    specific force (the noisy accelerometer above) by a linear Kalman filter
+    (:class:`~.navigation.NavFilter`): the state is propagated from estimate to estimate with
+    the specific force plus the truth model's gravity (``vehicle_sim.gravity``), then updated
+    with the fix. The filter runs on the delayed samples (latency as above); the estimate's
+    position_sigma / velocity_sigma are its 1-sigma.
+    filter_process_accel_sigma_m_s2: unmodelled acceleration, 1-sigma per axis [m/s^2], white,
+    held over each propagation step (Bar-Shalom's discrete white-noise acceleration model);
+    the filter adds specific_force_sigma_m_s2 to it in quadrature (the accelerometer noise it
+    integrates). 0 = trust the propagation fully (pure batch averaging of the fixes).
+    Default 0.01: with 0.001 the filter trusted its propagation too much in some dispersed
+    flights (campaign seed 0 runs 10, 16: radial error growing to 4-5 m by MECO, MECO
+    altitude -5 m); with 0.01 they end within 0.6 m.
+    filter_initial_position_sigma_m / filter_initial_velocity_sigma_m_s: 1-sigma per axis of
+    the initial state, which is the first valid fix [m, m/s]; 0 (default) = the fix's own
+    sigma (position_sigma_m / velocity_sigma_m_s), otherwise at least that sigma.
+    filter_force_step_threshold_m_s2: a specific force step above its trend larger than this
+    is an attitude step at the sample (turn) or an engine event inside the interval
+    (magnitude jump) [m/s^2] (:class:`~.navigation.NavFilter`); 0 = plain trapezoid. Keep it
+    well above the accelerometer noise (~ 5 sqrt(18) specific_force_sigma_m_s2).
     """
 
     position_sigma_m: float = 0.0
@@ -61,6 +89,11 @@ class NavConfig:
     specific_force_sigma_m_s2: float = 0.0
     specific_force_bias_m_s2: tuple = (0.0, 0.0, 0.0)
     rate_hz: float = 0.0
+    filter: str = "none"
+    filter_process_accel_sigma_m_s2: float = 0.01
+    filter_initial_position_sigma_m: float = 0.0
+    filter_initial_velocity_sigma_m_s: float = 0.0
+    filter_force_step_threshold_m_s2: float = 0.02
 
     def __post_init__(self) -> None:
         _num(self, "rate_hz", 0.0, 1000.0)
@@ -80,6 +113,23 @@ class NavConfig:
         _num(self, "seed", 0, 2**63 - 1, integer=True)
         _num(self, "specific_force_sigma_m_s2", 0.0, 100.0)
         _vec3(self, "specific_force_bias_m_s2", 100.0)
+        _choice(self, "filter", NAV_FILTERS)
+        _num(self, "filter_process_accel_sigma_m_s2", 0.0, 100.0)
+        _num(self, "filter_initial_position_sigma_m", 0.0, 1e5)
+        _num(self, "filter_initial_velocity_sigma_m_s", 0.0, 1e3)
+        _num(self, "filter_force_step_threshold_m_s2", 0.0, 100.0)
+        thr, sf = self.filter_force_step_threshold_m_s2, self.specific_force_sigma_m_s2
+        if self.filter == "kalman" and 0.0 < thr < 5.0 * math.sqrt(18.0) * sf:
+            raise FswConfigError(
+                f"NavConfig.filter_force_step_threshold_m_s2: {thr!r} must be 0 (off) or >= "
+                f"5 sqrt(18) specific_force_sigma_m_s2 = {5.0 * math.sqrt(18.0) * sf:.6g} "
+                "(below it accelerometer noise reads as steps)")
+        for name, fix in (("filter_initial_position_sigma_m", "position_sigma_m"),
+                          ("filter_initial_velocity_sigma_m_s", "velocity_sigma_m_s")):
+            v = getattr(self, name)
+            if 0.0 < v < getattr(self, fix):
+                raise FswConfigError(f"NavConfig.{name}: {v!r} must be 0 (the fix sigma) or "
+                                     f">= {fix} ({getattr(self, fix)!r})")
 
     @property
     def latency_ns(self) -> int:
@@ -89,6 +139,12 @@ class NavConfig:
     def period_ns(self) -> int:
         """Estimate period [ns]; 0 = every truth sample."""
         return int(round(1e9 / self.rate_hz)) if self.rate_hz else 0
+
+    @property
+    def initial_sigmas(self) -> tuple[float, float]:
+        """The filter's initial (position [m], velocity [m/s]) 1-sigma per axis."""
+        return (self.filter_initial_position_sigma_m or self.position_sigma_m,
+                self.filter_initial_velocity_sigma_m_s or self.velocity_sigma_m_s)
 
     @property
     def perfect(self) -> bool:
@@ -135,6 +191,21 @@ class GuidanceConfig:
     from 1 are discarded); engine_min_deviation: k is used only if |k - 1| >= this, below it
     the nominal engines are kept (a dead band above the estimate's own bias: the unmodelled
     wind in the aerodynamic axial force A biases k by about 1.6e-4 in the KSC-wind case 2).
+    engine_min_mass_burnt_kg: the mass-flow factor j (navigation mass vs the nominal mass flow,
+    :mod:`.engine_estimator`) is used once the nominal model has burnt this much over the
+    full-throttle samples; engine_min_mass_flow_deviation: its dead band (j is noise-free
+    when the navigation mass is, so the band is small).
+    aero_estimation: estimate the normal-force scale s_N = N_actual / N_model in flight from
+    the sensed specific force (:mod:`.aero_estimator`; C_N and density errors) and solve with
+    C_N times s_N once it is available; False = always the nominal aero model.
+    aero_min_dynamic_pressure_pa / aero_min_normal_force_n / aero_min_altitude_m: samples only
+    where the model's q and N and the altitude reach these (below about 20 km the unmodelled
+    wind dominates the normal force, up to 30 km it still biases it by about 2 %); aero_memory_s: time constant of the exponential forgetting [s] (1e6:
+    in effect plain least squares over every sample); aero_min_samples: samples before s_N is used;
+    aero_max_deviation: s_N used only if |s_N - 1| <= this (single samples farther from 1
+    discarded); aero_min_deviation: dead band, s_N used only if |s_N - 1| >= this.
+    retry_failed_solve: a failed solve is retried once, cold, with nodes + 1 (the
+    scheduler's docstring); False = a failure holds the last solution at once.
     """
 
     closed_loop: bool = True
@@ -154,6 +225,17 @@ class GuidanceConfig:
     engine_accel_margin: float = 0.005
     engine_max_deviation: float = 0.2
     engine_min_deviation: float = 0.002
+    engine_min_mass_burnt_kg: float = 2000.0
+    engine_min_mass_flow_deviation: float = 1e-4
+    aero_estimation: bool = True
+    aero_min_dynamic_pressure_pa: float = 1000.0
+    aero_min_normal_force_n: float = 20000.0
+    aero_memory_s: float = 30.0
+    aero_min_samples: int = 20
+    aero_min_altitude_m: float = 30000.0
+    aero_max_deviation: float = 0.5
+    aero_min_deviation: float = 0.002
+    retry_failed_solve: bool = True
 
     def __post_init__(self) -> None:
         _flag(self, "closed_loop")
@@ -175,6 +257,17 @@ class GuidanceConfig:
         _num(self, "engine_accel_margin", 0.0, 0.5)
         _num(self, "engine_max_deviation", 0.0, 0.5)
         _num(self, "engine_min_deviation", 0.0, 0.5)
+        _num(self, "engine_min_mass_burnt_kg", 0.0, 1e7)
+        _num(self, "engine_min_mass_flow_deviation", 0.0, 0.5)
+        _flag(self, "aero_estimation")
+        _flag(self, "retry_failed_solve")
+        _num(self, "aero_min_dynamic_pressure_pa", 0.0, 1e6)
+        _num(self, "aero_min_normal_force_n", 1.0, 1e9)
+        _num(self, "aero_memory_s", 0.1, 1e6)
+        _num(self, "aero_min_samples", 1, 10**6, integer=True)
+        _num(self, "aero_min_altitude_m", 0.0, 1e6)
+        _num(self, "aero_max_deviation", 0.0, 0.9)
+        _num(self, "aero_min_deviation", 0.0, 0.9)
 
     @property
     def command_period_ns(self) -> int:

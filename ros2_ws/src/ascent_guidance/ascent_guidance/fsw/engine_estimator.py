@@ -29,6 +29,17 @@ f . 1_b reaches the limit the estimate is frozen (held) for the rest of the flig
 :func:`scaled_vehicle` is the vehicle guidance then solves with: T1, T2, isp1, isp2 times k
 (the mass flows T/c unchanged, the pressure term A_e p_a unchanged), i.e. the truth model
 of an Isp loss at nominal mass flow (``vehicle_sim.cases``).
+
+The *mass-flow factor* j = mdot_nominal / mdot_actual (an Isp dispersion at nominal thrust:
+``vehicle_sim.cases`` ``isp_factor`` divides the mass flows) comes from the navigation mass
+over the same full-throttle samples: between two consecutive samples with the same RL10
+state the nominal model burns mdot_nom dt, mdot_nom = T1/c1 + [RL10 on] T2/c2, and the
+estimate is j = sum(mdot_nom dt) / sum(m_prev - m) (the mass differences telescope, so
+noise on the navigation mass enters only at the ends of each run of samples). An Isp 0.3 %
+high (one sigma of the campaign) left the MECO lateral velocity 0.26 m/s off without it.
+It is *available* once the model mass burnt reaches ``min_mass_burnt_kg`` and |j - 1| <=
+``max_deviation``; :func:`scaled_vehicle` then also multiplies isp1, isp2 by j (same
+thrust, mass flows divided by j).
 """
 from __future__ import annotations
 
@@ -51,15 +62,19 @@ class EngineEstimate:
     held: bool          # the acceleration limit was reached: k frozen
     available: bool     # enough samples and plausible: guidance may use k
     rejected: int = 0   # implausible single samples discarded (|k_i - 1| > max_deviation)
+    mass_flow_factor: float = math.nan   # j = mdot_nominal / mdot_actual (nan: none yet)
+    mass_flow_available: bool = False    # enough mass burnt and plausible: guidance may use j
 
 
-def scaled_vehicle(vehicle, k: float):
-    """The vehicle with thrust efficiency k: T1, T2, isp1, isp2 times k (same mass flows)."""
-    k = float(k)
-    if not (math.isfinite(k) and k > 0.0):
-        raise ValueError(f"scaled_vehicle: k {k!r} out of range (0, inf)")
+def scaled_vehicle(vehicle, k: float, j: float = 1.0):
+    """The vehicle with thrust efficiency k and mass-flow factor j: T1, T2 times k, isp1,
+    isp2 times k j (mass flows divided by j; j = 1: the same mass flows)."""
+    k, j = float(k), float(j)
+    for name, v in (("k", k), ("j", j)):
+        if not (math.isfinite(v) and v > 0.0):
+            raise ValueError(f"scaled_vehicle: {name} {v!r} out of range (0, inf)")
     return dataclasses.replace(vehicle, T1=vehicle.T1 * k, T2=vehicle.T2 * k,
-                               isp1=vehicle.isp1 * k, isp2=vehicle.isp2 * k)
+                               isp1=vehicle.isp1 * k * j, isp2=vehicle.isp2 * k * j)
 
 
 class EngineEstimator:
@@ -72,7 +87,7 @@ class EngineEstimator:
 
     def __init__(self, vehicle, max_dynamic_pressure_pa: float = 10000.0, min_samples: int = 20,
                  accel_margin: float = 0.005, max_deviation: float = 0.2,
-                 wind: str = "none") -> None:
+                 wind: str = "none", min_mass_burnt_kg: float = 2000.0) -> None:
         from vehicle_sim.aero import default_aero
         from vehicle_sim.winds import make_wind
 
@@ -88,13 +103,20 @@ class EngineEstimator:
         self._rejected = 0
         self._held = False
         self._last_t_ns: int | None = None
+        self.min_mass_burnt = float(min_mass_burnt_kg)
+        self._dm_model = 0.0     # nominal mass burnt over the full-throttle intervals [kg]
+        self._dm_nav = 0.0       # navigation mass burnt over the same intervals [kg]
+        self._prev: tuple | None = None   # (t [s], m [kg], rl10_on) of the last such sample
 
     @property
     def estimate(self) -> EngineEstimate:
         k = self._sum / self._n if self._n else math.nan
         ok = (self._n >= self.min_samples and math.isfinite(k)
               and abs(k - 1.0) <= self.max_deviation)
-        return EngineEstimate(k, self._n, self._held, ok, self._rejected)
+        j = self._dm_model / self._dm_nav if self._dm_nav > 0.0 else math.nan
+        j_ok = (self._dm_model >= self.min_mass_burnt and math.isfinite(j)
+                and abs(j - 1.0) <= self.max_deviation)
+        return EngineEstimate(k, self._n, self._held, ok, self._rejected, j, j_ok)
 
     def sample(self, nav: NavEstimate, body_axis) -> tuple[float | None, bool]:
         """(k_i or None if this estimate gives none, at_limit) without updating the mean;
@@ -123,6 +145,21 @@ class EngineEstimator:
         a_e = veh.Ae1 + (veh.Ae2 if on else 0.0)
         return (nav.m * fb + af.A + a_e * p) / t_vac, False
 
+    def _mass_flow_sample(self, nav: NavEstimate) -> None:
+        """Accumulate the nominal and the navigation mass burnt since the previous
+        full-throttle sample (same RL10 state only)."""
+        if not (nav.valid and math.isfinite(nav.m)):
+            self._prev = None
+            return
+        t, on = ns_to_s(nav.source_t_ns), bool(nav.rl10_on)
+        p = self._prev
+        if p is not None and p[2] == on and t > p[0]:
+            veh = self.vehicle
+            mdot = veh.T1 / veh.c1 + (veh.T2 / veh.c2 if on else 0.0)
+            self._dm_model += mdot * (t - p[0])
+            self._dm_nav += p[1] - nav.m
+        self._prev = (t, float(nav.m), on)
+
     def update(self, nav: NavEstimate, body_axis) -> EngineEstimate:
         """Add one estimate (ignored once held, or if its stamp is not newer than the last)."""
         if self._held or (self._last_t_ns is not None and nav.t_ns <= self._last_t_ns):
@@ -131,7 +168,9 @@ class EngineEstimator:
         k_i, at_limit = self.sample(nav, body_axis)
         if at_limit:
             self._held = True           # the acceleration limit is reached: freeze k
-        elif k_i is not None and math.isfinite(k_i):
+            return self.estimate
+        self._mass_flow_sample(nav)
+        if k_i is not None and math.isfinite(k_i):
             if abs(k_i - 1.0) <= self.max_deviation:
                 self._sum += k_i
                 self._n += 1

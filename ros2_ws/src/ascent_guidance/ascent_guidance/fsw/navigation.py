@@ -5,6 +5,9 @@ at t is built from the newest truth sample with stamp <= t - latency, kept in a 
 constant bias, and white noise drawn from a seeded ``numpy.random.Generator`` in a fixed
 order (3 position, 3 velocity, 1 mass) once per estimate, so a flight is reproducible bit
 for bit. SI units, launch inertial frame.
+
+Optional navigation filter (``NavConfig.filter = 'kalman'``, :class:`NavFilter`): the noisy
+sample becomes a position / velocity fix blended with the sensed specific force.
 """
 from __future__ import annotations
 
@@ -13,6 +16,8 @@ from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from vehicle_sim import gravity as _gravity
 
 from .config import NavConfig
 from .errors import FswConfigError
@@ -66,13 +71,215 @@ class NavEstimate:
     specific_force_sigma: float = 0.0   # 1-sigma per axis [m/s^2]
 
 
+class NavFilter:
+    """INS / fix blending Kalman filter, state (R, V) in the launch inertial frame.
+
+    Model: R' = V, V' = f + g(R) + w, with f the sensed specific force (accelerometer) and
+    g the truth model's gravity (:func:`vehicle_sim.gravity.make_scalar` of the vehicle, the
+    closure :class:`vehicle_sim.dynamics.Dynamics` integrates; paper Eqs. 1, 3). The fix
+    measures z = (R, V) with per-axis noise (sigma_p, sigma_v). The three axes are
+    decoupled: per axis a 2-state [p, v] filter, F = [[1, dt], [0, 1]], H = I; the
+    gravity-gradient coupling it drops, |dg/dR| dt^2 ~ 3e-6 s^-2 x 0.01 s^2 per step, is far
+    below the fix noise (the state itself is propagated with the full nonlinear g). As F, Q
+    and R are the same on every axis, the three filters share one 2x2 covariance P (so the
+    reported sigma is the same on every axis) and one gain.
+
+    Propagation over [t_k, t_k+1] (dt): a(t) = f(t) + g(R(t)) is taken linear in t between
+    a_L = f_L + g(R_k) and a_R = f_k+1 + g(R_k+1) (R_k+1 from a predictor step with g(R_k))
+    and integrated exactly: V_k+1 = V_k + dt (a_L + a_R) / 2,
+    R_k+1 = R_k + V_k dt + dt^2 (2 a_L + a_R) / 6. f_L is f just after t_k. The sample at t_k
+    is taken before the attitude command issued at t_k is applied, so f jumps right after
+    it: the step r = f_k+1 - f_k - dt (trend of f over the previous interval) is checked
+    against ``step_threshold`` (0: never; the interval after a step has no trend): if
+    |r| > threshold and | |f_k+1| - |f_k| | <= |r| / 2 (mostly a turn: an attitude step at
+    t_k), f_L = f_k+1 - dt trend; if the magnitude jumped (an engine event, e.g. the RL10
+    cutoff, at an unknown time inside the interval) f_L = f_k (trapezoid) and |r|^2 / 12 is
+    added to the process noise (uniform event time); otherwise f_L = f_k (trapezoid).
+    Process noise: discrete white-noise acceleration, Q = s^2 G G^T, G = [dt^2 / 2, dt],
+    s^2 = accel_sigma^2 (unmodelled) + accel_noise_sigma^2 (accelerometer white noise).
+    Update: sequential scalar updates (position, then velocity; equal to the joint update as
+    the measurement noise is diagonal); a zero-noise component is copied exactly, so with no
+    fix noise the estimate is the fix bit for bit. If neither end of an interval has a finite
+    specific force the filter re-initialises from the fix; a non-finite fix is skipped.
+    """
+
+    def __init__(self, vehicle, fix_sigmas: tuple[float, float],
+                 initial_sigmas: tuple[float, float], accel_sigma: float,
+                 accel_noise_sigma: float = 0.0, step_threshold: float = 0.0) -> None:
+        self._g = _gravity.make_scalar(vehicle)
+        self._r_e = float(getattr(vehicle, "r_e", 0.0))
+        self._h_rl10 = float(getattr(vehicle, "h_rl10", math.inf))
+        self._rl10: bool | None = None        # RL10 state of the sample at t_ns
+        self._r = (float(fix_sigmas[0]) ** 2, float(fix_sigmas[1]) ** 2)
+        self._p0 = np.diag([float(initial_sigmas[0]) ** 2, float(initial_sigmas[1]) ** 2])
+        self._q = float(accel_sigma) ** 2 + float(accel_noise_sigma) ** 2
+        self.X: np.ndarray | None = None      # rows R, V [m, m/s]
+        self.P = np.full((2, 2), np.inf)      # per-axis covariance of [p, v]
+        self.t_ns: int | None = None
+        self._f = np.full(3, np.nan)          # specific force at t_ns [m/s^2]
+        self._step = float(step_threshold)    # specific force step detection [m/s^2]
+        self._rate: np.ndarray | None = None  # trend of f over the last interval [m/s^3]
+        self._turn: tuple | None = None       # (dt, trend before) of an attitude step interval
+
+    @property
+    def sigmas(self) -> tuple[float, float]:
+        """1-sigma per axis of (R [m], V [m/s]); inf before initialisation."""
+        return math.sqrt(self.P[0, 0]), math.sqrt(self.P[1, 1])
+
+    def _gravity(self, R: np.ndarray) -> np.ndarray:
+        return np.array(self._g(float(R[0]), float(R[1]), float(R[2])))
+
+    def _left_force(self, dt: float, f0: np.ndarray, f1: np.ndarray) -> tuple[np.ndarray, float]:
+        """Specific force just after t_k and the variance [m^2/s^4] of a thrust step of
+        unknown time in (t_k, t_k+1) (see the class docstring); updates the trend."""
+        trend, self._rate = self._rate, (f1 - f0) / dt
+        turn, self._turn = self._turn, None
+        if turn is not None:
+            self._correct_turn(turn, self._rate)
+        if self._step <= 0.0 or trend is None:
+            return f0, 0.0
+        r = f1 - f0 - trend * dt                      # step not explained by the trend
+        nr = float(np.linalg.norm(r))
+        if nr <= self._step:
+            return f0, 0.0
+        self._rate = None                             # the step spoils this interval's trend
+        if abs(float(np.linalg.norm(f1) - np.linalg.norm(f0))) <= 0.5 * nr:
+            self._turn = (dt, trend)                  # corrected with the next trend
+            return f1 - trend * dt, 0.0               # attitude step at t_k
+        return f0, nr * nr / 12.0                     # thrust step at an unknown time
+
+    def _correct_turn(self, turn, trend_after) -> None:
+        """Delayed correction of an attitude-step interval (dt, trend before it): its force
+        just after the step was taken as f_k+1 - trend_before dt; the interval that follows
+        gives the trend after the step, so the left-end force moves by
+        delta = (trend_before - trend_after) dt, i.e. the state at t_k+1 by
+        dV = delta dt / 2 and dR = delta dt^2 / 3 (a linear change of the force profile that
+        vanishes at t_k+1). Skipped if delta exceeds the step threshold (not a smooth turn)."""
+        dt, before = turn
+        delta = (before - trend_after) * dt
+        if float(np.linalg.norm(delta)) > self._step:
+            return
+        self.X = np.array([self.X[0] + delta * (dt * dt / 3.0), self.X[1] + delta * (0.5 * dt)])
+
+    def _rl10_cutoff_forces(self, dt: float, f0: np.ndarray, f1: np.ndarray):
+        """End forces (fL, fR) of the linear profile with the same first and second integral
+        over the interval as f0 + r t up to the RL10 cutoff and f1 - r (dt - t) after it (r
+        the trend of the previous interval, kept for the next one); the cutoff time tau is where
+        the altitude reaches h_RL10 (Eq. 9, the truth's event): the root in [0, dt] of
+        h0 + h' tau + h'' tau^2 / 2 = h_RL10 with h' = V . 1_R and
+        h'' = (f0 + g) . 1_R + (|V|^2 - h'^2) / |R| at the state (the middle of the interval
+        if there is none)."""
+        R0, V0 = self.X
+        r0 = float(np.linalg.norm(R0))
+        u_r = R0 / r0
+        hd = float(V0 @ u_r)
+        hdd = float((f0 + self._gravity(R0)) @ u_r) + (float(V0 @ V0) - hd * hd) / r0
+        c = r0 - self._r_e - self._h_rl10                 # h0 - h_RL10 (< 0 before the event)
+        disc = hd * hd - 2.0 * hdd * c
+        # first crossing while climbing, in the cancellation-free form of the smaller root
+        tau = 2.0 * (-c) / (hd + math.sqrt(disc)) if hd > 0.0 and disc >= 0.0 else 0.5 * dt
+        tau = min(max(tau, 0.0), dt) if math.isfinite(tau) else 0.5 * dt
+        r = self._rate if self._rate is not None else np.zeros(3)
+        u = dt - tau
+        dv = f0 * tau + r * (0.5 * tau * tau) + f1 * u - r * (0.5 * u * u)        # int f
+        dr = (f0 * (dt * tau - 0.5 * tau * tau) + r * (0.5 * dt * tau * tau - tau ** 3 / 3.0)
+              + f1 * (0.5 * u * u) - r * (u ** 3 / 3.0))          # int (dt - s) f(s) ds
+        fL = 6.0 * dr / (dt * dt) - 2.0 * dv / dt
+        return fL, 2.0 * dv / dt - fL
+
+    def _propagate(self, dt: float, f1: np.ndarray, rl10_on: bool | None = None) -> bool:
+        f0 = self._f
+        ok0, ok1 = bool(np.all(np.isfinite(f0))), bool(np.all(np.isfinite(f1)))
+        if not (ok0 or ok1):
+            return False
+        q = self._q
+        if ok0 and ok1 and self._rl10 is True and rl10_on is False:
+            # the RL10 cutoff inside the interval, at the altitude crossing (not a step of
+            # unknown time: no added uncertainty); a pending turn correction is applied
+            # first with the trend of the interval before (the trend is kept)
+            turn, self._turn = self._turn, None
+            if turn is not None and self._rate is not None:
+                self._correct_turn(turn, self._rate)
+            fL, fR = self._rl10_cutoff_forces(dt, f0, f1)
+        elif ok0 and ok1:
+            fL, q_step = self._left_force(dt, f0, f1)
+            q += q_step
+            fR = f1
+        else:
+            fL = fR = f0 if ok0 else f1
+            self._rate = self._turn = None
+        R0, V0 = self.X
+        gL = self._gravity(R0)
+        aL = fL + gL
+        Rp = R0 + V0 * dt + (dt * dt / 6.0) * (2.0 * aL + fR + gL)   # predictor: g(R_k) held
+        aR = fR + self._gravity(Rp)
+        self.X = np.array([R0 + V0 * dt + (dt * dt / 6.0) * (2.0 * aL + aR),
+                           V0 + (0.5 * dt) * (aL + aR)])
+        F = np.array([[1.0, dt], [0.0, 1.0]])
+        G = np.array([0.5 * dt * dt, dt])
+        self.P = F @ self.P @ F.T + q * np.outer(G, G)
+        return True
+
+    def _fix(self, z: tuple[np.ndarray, np.ndarray]) -> None:
+        for i in (0, 1):
+            r = self._r[i]
+            s = self.P[i, i] + r
+            innov = z[i] - self.X[i]
+            if s > 0.0:
+                K = self.P[:, i] / s
+                self.X = self.X + np.outer(K, innov)
+                self.P = self.P - np.outer(K, self.P[i, :])
+            if r == 0.0:                     # exact measurement: copy it, no uncertainty left
+                self.X[i] = z[i]
+                self.P[i, :] = 0.0
+                self.P[:, i] = 0.0
+            self.P = 0.5 * (self.P + self.P.T)
+
+    def step(self, t_ns: int, f: np.ndarray, R: np.ndarray, V: np.ndarray,
+             rl10_on: bool | None = None) -> bool:
+        """Propagate to t_ns with the specific force f there, then update with the fix
+        (R, V) if finite; returns True if the filter has a state. ``rl10_on``: the RL10
+        state of the sample (None: unknown); a change from on to off between two samples
+        is the cutoff at h_RL10, integrated at its altitude crossing."""
+        fix = (np.array(R, dtype=float), np.array(V, dtype=float))
+        fix_ok = bool(np.all(np.isfinite(fix[0])) and np.all(np.isfinite(fix[1])))
+        f = np.array(f, dtype=float)
+        if self.X is not None and t_ns > self.t_ns:
+            if not self._propagate((t_ns - self.t_ns) / 1e9, f,
+                                   None if rl10_on is None else bool(rl10_on)):
+                self.X = None                # no accelerometer: start again from the fix
+                self._rate = self._turn = None
+        if self.X is None:
+            if fix_ok:
+                self.X = np.array(fix)
+                self.P = self._p0.copy()
+        elif fix_ok:
+            self._fix(fix)
+        if self.X is not None:
+            self.t_ns, self._f = int(t_ns), f
+            self._rl10 = None if rl10_on is None else bool(rl10_on)
+        return self.X is not None
+
+
 class Navigator:
     """Truth samples in, :class:`NavEstimate` out; one call per sync, strictly increasing t."""
 
-    def __init__(self, config: NavConfig | None = None) -> None:
+    def __init__(self, config: NavConfig | None = None, vehicle=None) -> None:
+        """``vehicle``: for the filter's gravity model (default ``load_vehicle()``; only
+        loaded with ``filter = 'kalman'``)."""
         self.config = config if config is not None else NavConfig()
         if not isinstance(self.config, NavConfig):
             raise FswConfigError("Navigator.config: expected a NavConfig")
+        cfg = self.config
+        self.filter: NavFilter | None = None
+        if cfg.filter == "kalman":
+            if vehicle is None:
+                from vehicle_sim.vehicle import load_vehicle
+                vehicle = load_vehicle()
+            self.filter = NavFilter(vehicle, (cfg.position_sigma_m, cfg.velocity_sigma_m_s),
+                                    cfg.initial_sigmas, cfg.filter_process_accel_sigma_m_s2,
+                                    cfg.specific_force_sigma_m_s2,
+                                    cfg.filter_force_step_threshold_m_s2)
         self._rng = np.random.default_rng(self.config.seed)
         self._rng_f = np.random.default_rng((self.config.seed, 1))   # accelerometer stream
         self._f_bias = np.array(self.config.specific_force_bias_m_s2, dtype=float)
@@ -120,6 +327,13 @@ class Navigator:
         m = src.m + cfg.mass_bias_kg + cfg.mass_sigma_kg * z[6]
         f = src.specific_force + self._f_bias + cfg.specific_force_sigma_m_s2 * zf
         valid = bool(np.all(np.isfinite(R)) and np.all(np.isfinite(V)) and math.isfinite(m))
+        sig_p, sig_v = cfg.position_sigma_m, cfg.velocity_sigma_m_s
+        if self.filter is not None:         # the noisy sample is the fix
+            if self.filter.step(src.t_ns, f, R, V, src.rl10_on):
+                R, V = self.filter.X[0].copy(), self.filter.X[1].copy()
+                sig_p, sig_v = self.filter.sigmas
+            else:
+                R, V, valid, sig_p, sig_v = np.full(3, np.nan), np.full(3, np.nan), \
+                    False, math.inf, math.inf
         return NavEstimate(sample.t_ns, src.t_ns, R, V, float(m), src.rl10_on, valid,
-                           cfg.position_sigma_m, cfg.velocity_sigma_m_s, f,
-                           cfg.specific_force_sigma_m_s2)
+                           sig_p, sig_v, f, cfg.specific_force_sigma_m_s2)

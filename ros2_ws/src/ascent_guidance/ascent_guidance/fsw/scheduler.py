@@ -31,6 +31,16 @@
   launch solution and earlier solves the nominal one. The offline runner and the guidance
   node offer the same estimates in the same order (before the step at their stamp), so k and
   the solves are the same floats in SIL and offline.
+* In-flight normal-force estimation (``aero_estimation``, :mod:`.aero_estimator`): the same
+  accepted estimates (and body axis) feed the normal-force scale s_N; every solve after it is
+  available (outside the dead band ``aero_min_deviation``) uses C_N times s_N.
+* A solve that fails is retried once at once, cold, with ``nodes + 1`` collocation nodes and
+  a Newton cap 3 x the core's (``retry_failed_solve``, :func:`core_solver`; the message
+  says so and keeps the first attempt's reason; a configured cap is kept): at
+  some states the outer loop cycles for one node count and not for its neighbours (campaign
+  seed 0 run 994, 40 s: 12 nodes not stationary after 145 outer iterations, 11 and 13
+  converge in 30 and 33). The next re-solve is warm started from the retried solution at
+  ``nodes`` again. A failed retry keeps the last solution, as any failure.
 * Once the solution's time-to-go t_f - t falls below ``terminal_time_to_go_s`` re-solving
   stops (mode TERMINAL_HOLD, the primer is still propagated); after t_f the last axis
   (body_axis(t_f)) is held.
@@ -41,8 +51,10 @@ offline runner calls it once per sync; both see the same sequence of operations.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
+from collections import deque
 from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import Any, Callable
@@ -51,12 +63,14 @@ import numpy as np
 
 from .attitude import shortest_arc_quaternion, unit
 from .config import GuidanceConfig
+from .aero_estimator import AeroEstimate, AeroEstimator
 from .engine_estimator import EngineEstimate, EngineEstimator, scaled_vehicle
 from .errors import FswConfigError
 from .nav_gate import NavGate, NavGateConfig, NavVerdict
 from .navigation import NavEstimate
 from .simtime import ns_to_s
 
+NODES_MAX = 200   # GuidanceConfig.nodes range
 
 class GuidanceMode(IntEnum):
     """Values of ``ascent_msgs/AttitudeCommand.mode``."""
@@ -127,23 +141,43 @@ def _v(x, n=3) -> np.ndarray:
     return a.copy()
 
 
-def core_solver(vehicle, config: GuidanceConfig) -> Callable:
+RETRY_NEWTON_FACTOR = 3   # a retry's Newton cap: this times the core's default
+
+
+def core_solver(vehicle, config: GuidanceConfig, cn_scale: float = 1.0,
+                nodes: int | None = None, retry: bool = False) -> Callable:
     """The HG core as ``solve(t0, R0, V0, m0, rl10_on, warm_start) -> GuidanceResult``;
-    ``solve.for_vehicle(v)`` is the same solver for another vehicle (the engine-scaled one).
-    In-flight solves (t0 > 0) get ``config.resolve_max_newton_iterations`` if it is >= 0."""
+    ``solve.for_vehicle(v, cn_scale=1.0, nodes=None, retry=False)`` is the same solver for
+    another vehicle (the engine-scaled one), C_N scale of guidance's aero model
+    (``Environment.cn_scale``) and node count (None: ``config.nodes``).
+    In-flight solves (t0 > 0) get ``config.resolve_max_newton_iterations`` if it is >= 0;
+    ``retry`` (the retry of a failed solve): otherwise RETRY_NEWTON_FACTOR times the core's
+    default cap (campaign seed 0 run 626 at 10 s: the cold Newton needs 31-60 iterations)."""
     from ascent_guidance.core import Environment, GuidanceProblem, SolveOptions, solve  # lazy
 
-    env = Environment(atmosphere=config.atmosphere, gravity=config.gravity, wind=config.wind)
+    env = Environment(atmosphere=config.atmosphere, gravity=config.gravity, wind=config.wind,
+                      cn_scale=cn_scale)
     cap = config.resolve_max_newton_iterations
+    if cap < 0 and retry:
+        cap = RETRY_NEWTON_FACTOR * SolveOptions().max_newton_iterations
     inflight = SolveOptions(max_newton_iterations=cap) if cap >= 0 else None
 
     def _solve(t0, R0, V0, m0, rl10_on, warm_start):
-        problem = GuidanceProblem(vehicle, t0, R0, V0, m0, rl10_on, env, config.nodes)
+        problem = GuidanceProblem(vehicle, t0, R0, V0, m0, rl10_on, env, n_nodes)
         return solve(problem, warm_start=warm_start,
-                     options=inflight if t0 > 0.0 else None)
+                     options=inflight if (t0 > 0.0 or retry) else None)
 
-    _solve.for_vehicle = lambda v: core_solver(v, config)
+    n_nodes = config.nodes if nodes is None else int(nodes)
+    _solve.for_vehicle = _factory(config)
     return _solve
+
+
+def _factory(config: GuidanceConfig) -> Callable:
+    """``factory(vehicle, cn_scale=1.0, nodes=None, retry=False)`` -> :func:`core_solver`."""
+    def factory(v, cn_scale=1.0, nodes=None, retry=False):
+        return core_solver(v, config, cn_scale, nodes, retry)
+    factory.accepts_nodes = True
+    return factory
 
 
 class GuidanceScheduler:
@@ -151,7 +185,9 @@ class GuidanceScheduler:
 
     ``solver``: ``solve(t0, R0, V0, m0, rl10_on, warm_start)`` for the nominal vehicle
     (default: the HG core); ``solver_factory(vehicle) -> solver`` builds one for another
-    vehicle (the engine-scaled one; default: ``solver.for_vehicle`` if it has one, as
+    vehicle (the engine-scaled one; a factory with ``accepts_nodes = True`` also takes
+    ``cn_scale=`` and ``nodes=``: the aero estimate and the retry; without it guidance keeps
+    the nominal aero model and never retries; default: ``solver.for_vehicle`` if it has one, as
     :func:`core_solver`'s do, the HG core when ``solver`` is not given; else none: then k is
     estimated and logged but every solve uses ``solver``).
     """
@@ -165,7 +201,7 @@ class GuidanceScheduler:
             raise FswConfigError("GuidanceScheduler.config: expected a GuidanceConfig")
         cfg = self.config
         if solver_factory is None and solver is None:
-            solver_factory = lambda veh: core_solver(veh, cfg)  # noqa: E731
+            solver_factory = _factory(cfg)
         elif solver_factory is None:
             solver_factory = getattr(solver, "for_vehicle", None)
         self._solver_factory = solver_factory
@@ -174,9 +210,19 @@ class GuidanceScheduler:
         if cfg.engine_estimation:
             self.engine = EngineEstimator(
                 vehicle, cfg.engine_max_dynamic_pressure_pa, cfg.engine_min_samples,
-                cfg.engine_accel_margin, cfg.engine_max_deviation, wind=cfg.wind)
+                cfg.engine_accel_margin, cfg.engine_max_deviation, wind=cfg.wind,
+                min_mass_burnt_kg=cfg.engine_min_mass_burnt_kg)
         self._first_cmd_ns: int | None = None   # stamp of the first command issued
         self.solve_engine_k: dict[int, float] = {}   # solution_id -> k it was solved with
+        self.aero: AeroEstimator | None = None
+        if cfg.aero_estimation:
+            self.aero = AeroEstimator(
+                vehicle, cfg.aero_min_dynamic_pressure_pa, cfg.aero_min_normal_force_n,
+                cfg.aero_memory_s, cfg.aero_min_samples, cfg.aero_max_deviation,
+                cfg.aero_min_altitude_m, wind=cfg.wind)
+        self.solve_cn_scale: dict[int, float] = {}   # solution_id -> C_N scale solved with
+        self.solve_retries: dict[int, int] = {}      # solution_id -> nodes of its retry
+        self.solve_mass_flow_factor: dict[int, float] = {}   # solution_id -> j solved with
         self._solution: SolutionRecord | None = None   # last converged solution (in use)
         self._last_failed = False
         self._terminal = False
@@ -185,6 +231,7 @@ class GuidanceScheduler:
         self._next_solve_ns: int | None = None
         self._done_ns: int | None = None
         self._last_axis = unit(vehicle.initial_state()[0])  # on the pad: body x axis up
+        self._axis_history: deque = deque(maxlen=16)    # (t_ns, axis) of the last commands
         self.gate = NavGate(vehicle, NavGateConfig(max_age_s=self.config.nav_max_age_s))
         self._offered: NavEstimate | None = None
         self._nav_hold = False          # closed loop without a usable estimate
@@ -237,26 +284,56 @@ class GuidanceScheduler:
         """Screen one navigation estimate at sim time now_ns (see :class:`NavGate`)."""
         self._offered = est
         verdict = self.gate.offer(est, int(now_ns))
-        if (verdict.accepted and self.engine is not None and self._first_cmd_ns is not None
-                and est.t_ns > self._first_cmd_ns):
-            # strictly after the first command: the sample was taken holding _last_axis (at
-            # the first command's own time the simulator node may still hold the pad attitude)
-            self.engine.update(est, self._last_axis)
+        if (verdict.accepted and self._first_cmd_ns is not None
+                and est.source_t_ns > self._first_cmd_ns):
+            # strictly after the first command (at the first command's own time the simulator
+            # node may still hold the pad attitude): the sample was taken holding the last
+            # command issued strictly before its source time (a command at t is applied
+            # after the sample at t; with navigation latency that is not the last command)
+            axis = self._axis_at(est.source_t_ns)
+            if self.engine is not None:
+                self.engine.update(est, axis)
+            if self.aero is not None:
+                self.aero.update(est, axis)
         return verdict
+
+    def _axis_at(self, t_ns: int) -> np.ndarray:
+        """Body axis commanded last strictly before t_ns (the last command if none newer)."""
+        for t_cmd, axis in reversed(self._axis_history):
+            if t_cmd < t_ns:
+                return axis
+        return self._axis_history[0][1] if self._axis_history else self._last_axis
 
     @property
     def engine_estimate(self) -> EngineEstimate | None:
         """The thrust-efficiency estimate now (None: estimation off)."""
         return self.engine.estimate if self.engine is not None else None
 
+    @property
+    def aero_estimate(self) -> AeroEstimate | None:
+        """The normal-force scale estimate now (None: estimation off)."""
+        return self.aero.estimate if self.aero is not None else None
+
     def engine_summary(self) -> dict:
-        """JSON-able summary for the flight log: the estimate and the k of every solve."""
+        """JSON-able summary for the flight log: the estimates, the k and the C_N scale of
+        every solve (``aero``)."""
         e = self.engine_estimate
         out = {"enabled": e is not None,
                "solve_k": {str(k): v for k, v in sorted(self.solve_engine_k.items())}}
         if e is not None:
             out.update(k=e.k, samples=e.samples, rejected=e.rejected, held=e.held,
-                       available=e.available)
+                       available=e.available, mass_flow_factor=e.mass_flow_factor,
+                       mass_flow_available=e.mass_flow_available,
+                       solve_mass_flow_factor={str(i): v for i, v in
+                                               sorted(self.solve_mass_flow_factor.items())})
+        a = self.aero_estimate
+        out["aero"] = {"enabled": a is not None,
+                       "solve_cn_scale": {str(k): v for k, v in
+                                          sorted(self.solve_cn_scale.items())}}
+        if a is not None:
+            out["aero"].update(s_n=a.s_n, samples=a.samples, rejected=a.rejected,
+                               available=a.available)
+        out["retries"] = {str(k): v for k, v in sorted(self.solve_retries.items())}
         return out
 
     def due(self, t_ns: int) -> bool:
@@ -316,36 +393,77 @@ class GuidanceScheduler:
         self.solutions.append(rec)
         return rec
 
-    def _solver_now(self) -> tuple[Callable, float]:
-        """The solver for the next solve and its k (1.0: the nominal engines)."""
-        e = self.engine_estimate
-        if (e is None or not e.available or self._solver_factory is None
-                or abs(e.k - 1.0) < self.config.engine_min_deviation):
-            return self._solve_fn, 1.0
-        return self._solver_factory(scaled_vehicle(self.vehicle, e.k)), e.k
+    def _model_now(self) -> tuple[Any, float, float, float]:
+        """The vehicle of the next solve (engine-scaled by k and j), its k, its mass-flow
+        factor j and its C_N scale (1.0 each: nominal)."""
+        cfg = self.config
+        e, a = self.engine_estimate, self.aero_estimate
+        k = j = 1.0
+        if e is not None and e.available and abs(e.k - 1.0) >= cfg.engine_min_deviation:
+            k = e.k
+        if (e is not None and e.mass_flow_available
+                and abs(e.mass_flow_factor - 1.0) >= cfg.engine_min_mass_flow_deviation):
+            j = e.mass_flow_factor
+        s = 1.0
+        if (a is not None and a.available and abs(a.s_n - 1.0) >= cfg.aero_min_deviation
+                and getattr(self._solver_factory, "accepts_nodes", False)):
+            s = a.s_n           # (a factory without the keywords builds nominal-aero solvers)
+        if self._solver_factory is None:
+            return self.vehicle, 1.0, 1.0, 1.0
+        scaled = k != 1.0 or j != 1.0
+        return (scaled_vehicle(self.vehicle, k, j) if scaled else self.vehicle), k, j, s
 
-    def _run_solve(self, t0_ns, R0, V0, m0, rl10_on, warm) -> SolutionRecord:
+    def _solver_for(self, veh, k: float, s: float, nodes: int | None = None) -> Callable:
+        if nodes is not None:
+            return self._solver_factory(veh, cn_scale=s, nodes=nodes, retry=True)
+        if veh is self.vehicle and s == 1.0:
+            return self._solve_fn
+        return self._solver_factory(veh) if s == 1.0 else self._solver_factory(veh, cn_scale=s)
+
+    def _attempt(self, build, t0_ns, R0, V0, m0, rl10_on, warm) -> SolutionRecord:
+        """Build the solver (``build()``) and solve -> the record (success False if either
+        raised or t_f is not after t0)."""
         t0 = ns_to_s(t0_ns)
-        solve_fn, k = self._solver_now()
-        self.solve_engine_k[self._next_id] = k
         w0 = time.perf_counter()
         try:
-            result = solve_fn(t0, np.asarray(R0, float), np.asarray(V0, float),
-                                    float(m0), bool(rl10_on), warm)
+            result = build()(t0, np.asarray(R0, float), np.asarray(V0, float),
+                             float(m0), bool(rl10_on), warm)
         except Exception as exc:  # noqa: BLE001 - flight software never dies on a solve
             msg = str(exc).splitlines()[0] if str(exc) else ""
-            return self._failed(t0_ns, f"solve raised {type(exc).__name__}: {msg}",
-                                solve_time=time.perf_counter() - w0)
+            return _record(self._next_id, t0_ns, False,
+                           f"solve raised {type(exc).__name__}: {msg}", None,
+                           time.perf_counter() - w0)
         dt = time.perf_counter() - w0
         ok = bool(getattr(result, "success", False))
         rec = _record(self._next_id, t0_ns, ok, str(getattr(result, "message", "")), result, dt)
         if ok and not (math.isfinite(rec.t_f) and rec.t_f > t0):
-            ok = False
             rec = _record(self._next_id, t0_ns, False,
                           f"rejected: t_f {rec.t_f!r} not after t0 {t0!r}", result, dt)
+        return rec
+
+    def _run_solve(self, t0_ns, R0, V0, m0, rl10_on, warm) -> SolutionRecord:
+        veh, k, j, s = self._model_now()
+        self.solve_engine_k[self._next_id] = k
+        self.solve_mass_flow_factor[self._next_id] = j
+        self.solve_cn_scale[self._next_id] = s
+        rec = self._attempt(lambda: self._solver_for(veh, k, s), t0_ns, R0, V0, m0, rl10_on,
+                            warm)
+        cfg = self.config
+        if (not rec.success and cfg.retry_failed_solve and self._solver_factory is not None
+                and getattr(self._solver_factory, "accepts_nodes", False)
+                and cfg.nodes < NODES_MAX):
+            # one retry, cold, on the next node count (see the module docstring)
+            n = cfg.nodes + 1
+            again = self._attempt(lambda: self._solver_for(veh, k, s, nodes=n), t0_ns, R0, V0,
+                                  m0, rl10_on, None)
+            self.solve_retries[self._next_id] = n
+            rec = dataclasses.replace(
+                again, solve_time=rec.solve_time + again.solve_time,
+                message=f"retry cold with {n} nodes: {again.message} (first attempt: "
+                        f"{rec.message})")
         self._next_id += 1
         self.solutions.append(rec)
-        if ok:
+        if rec.success:
             self._solution = rec
             self._last_failed = False
         else:
@@ -374,6 +492,7 @@ class GuidanceScheduler:
             except Exception:  # noqa: BLE001 - keep flying the last axis
                 axis = self._last_axis
         self._last_axis = axis
+        self._axis_history.append((int(t_ns), axis))
         if self._first_cmd_ns is None:
             self._first_cmd_ns = int(t_ns)
         cmd = CommandRecord(t_ns, axis.copy(), shortest_arc_quaternion(axis), mode, sid, age)
