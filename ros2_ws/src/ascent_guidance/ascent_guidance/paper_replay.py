@@ -146,7 +146,6 @@ class RecordingSolver:
                  nodes: int | None = None, retry: bool = False) -> None:
         from .fsw.scheduler import core_solver
         self.vehicle, self.config = vehicle, config
-        self.cn_scale, self.nodes = float(cn_scale), (config.nodes if nodes is None else nodes)
         self._solve = core_solver(vehicle, config, cn_scale, nodes, retry)
         self.calls: list[tuple] = [] if calls is None else calls
 
@@ -156,15 +155,11 @@ class RecordingSolver:
         scale, node count and retry options, appending to the same ``calls``."""
         return RecordingSolver(vehicle, self.config, self.calls, cn_scale, nodes, retry)
 
-    for_vehicle.accepts_nodes = True     # takes nodes= (the scheduler's retry)
+    for_vehicle.accepts_model_options = True     # takes cn_scale=, nodes=, retry=
 
     def problem(self, t0, R0, V0, m0, rl10_on):
-        """The GuidanceProblem of one call, built as ``core_solver`` builds it."""
-        from .core import Environment, GuidanceProblem
-        c = self.config
-        env = Environment(atmosphere=c.atmosphere, gravity=c.gravity, wind=c.wind,
-                          cn_scale=self.cn_scale)
-        return GuidanceProblem(self.vehicle, t0, R0, V0, m0, rl10_on, env, self.nodes)
+        """The GuidanceProblem of one call (``core_solver``'s own)."""
+        return self._solve.problem(t0, R0, V0, m0, rl10_on)
 
     def per_solution(self) -> list[tuple]:
         """``calls`` with one entry per guidance update: the scheduler retries a failed

@@ -239,7 +239,7 @@ def _retry_sched(fail_nodes, **cfg):
         built.append((n, solver))
         return solver
 
-    factory.accepts_nodes = True
+    factory.accepts_model_options = True
     return GuidanceScheduler(load_vehicle(), GuidanceConfig(**cfg), solver_factory=factory), built
 
 
@@ -269,7 +269,7 @@ def test_a_failed_retry_holds_and_retry_off_does_not_retry():
 
 def test_a_factory_without_nodes_is_never_asked_for_a_retry():
     solver = _Solver(fail_at=[10])
-    solver.for_vehicle = lambda v: _Solver()      # no accepts_nodes
+    solver.for_vehicle = lambda v: _Solver()      # no accepts_model_options
     sched = GuidanceScheduler(load_vehicle(), GuidanceConfig(), solver=solver)
     _fly(sched, 10.0)
     assert not sched.solutions[1].success and sched.solve_retries == {}
@@ -285,7 +285,7 @@ def _stub_estimates(sched, s_n=1.2, j=1.01):
 
 
 def test_old_style_factory_gets_no_aero_scale_and_never_raises():
-    """A factory(vehicle) without accepts_nodes: the aero estimate is not used (s = 1
+    """A factory(vehicle) without accepts_model_options: the aero estimate is not used (s = 1
     recorded), the mass-flow factor is (a scaled vehicle), and nothing escapes step()."""
     built = []
 

@@ -40,6 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vehicle_sim.validate import number
+
 from .errors import FswConfigError
 from .navigation import NavEstimate
 from .simtime import ns_to_s
@@ -69,21 +71,20 @@ class AeroEstimator:
         from vehicle_sim.aero import default_aero
         from vehicle_sim.winds import make_wind
 
-        for name, v, lo, hi in (("min_dynamic_pressure_pa", min_dynamic_pressure_pa, 0.0, 1e6),
-                                ("min_normal_force_n", min_normal_force_n, 1.0, 1e9),
-                                ("memory_s", memory_s, 0.1, 1e6),
-                                ("min_samples", min_samples, 1, 10**6),
-                                ("max_deviation", max_deviation, 0.0, 0.9),
-                                ("min_altitude_m", min_altitude_m, 0.0, 1e6)):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
-                raise FswConfigError(f"AeroEstimator.{name}: {v!r} out of range [{lo}, {hi}]")
         self.vehicle = vehicle
-        self.min_q = float(min_dynamic_pressure_pa)
-        self.min_n = float(min_normal_force_n)
-        self.memory_s = float(memory_s)
-        self.min_samples = int(min_samples)
-        self.max_deviation = float(max_deviation)
-        self.min_h = float(min_altitude_m)
+        self.min_dynamic_pressure_pa = min_dynamic_pressure_pa
+        self.min_normal_force_n = min_normal_force_n
+        self.memory_s = memory_s
+        self.min_samples = min_samples
+        self.max_deviation = max_deviation
+        self.min_altitude_m = min_altitude_m
+        for name, lo, hi, integer in (("min_dynamic_pressure_pa", 0.0, 1e6, False),
+                                      ("min_normal_force_n", 1.0, 1e9, False),
+                                      ("memory_s", 0.1, 1e6, False),
+                                      ("min_samples", 1, 10**6, True),
+                                      ("max_deviation", 0.0, 0.9, False),
+                                      ("min_altitude_m", 0.0, 1e6, False)):
+            number(FswConfigError, self, name, lo, hi, integer=integer)
         self._aero = default_aero()
         self._wind = make_wind(wind, vehicle=vehicle) if wind != "none" else None
         self._sxy = 0.0
@@ -110,12 +111,12 @@ class AeroEstimator:
         f = np.asarray(f, dtype=float)
         if f.shape != (3,) or not np.all(np.isfinite(f)):
             return None
-        if float(np.linalg.norm(nav.R)) - self.vehicle.r_e < self.min_h:
+        if float(np.linalg.norm(nav.R)) - self.vehicle.r_e < self.min_altitude_m:
             return None
         b = np.asarray(body_axis, dtype=float)
         af = aero_forces(nav.R, nav.V, b, ns_to_s(nav.source_t_ns), self.vehicle, self._aero,
                          self._wind)
-        if not (af.q >= self.min_q and af.N >= self.min_n):
+        if not (af.q >= self.min_dynamic_pressure_pa and af.N >= self.min_normal_force_n):
             return None
         return af.N, nav.m * float(f @ af.one_n)
 

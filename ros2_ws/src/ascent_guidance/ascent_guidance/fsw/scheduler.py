@@ -70,7 +70,6 @@ from .nav_gate import NavGate, NavGateConfig, NavVerdict
 from .navigation import NavEstimate
 from .simtime import ns_to_s
 
-NODES_MAX = 200   # GuidanceConfig.nodes range
 
 class GuidanceMode(IntEnum):
     """Values of ``ascent_msgs/AttitudeCommand.mode``."""
@@ -147,6 +146,7 @@ RETRY_NEWTON_FACTOR = 3   # a retry's Newton cap: this times the core's default
 def core_solver(vehicle, config: GuidanceConfig, cn_scale: float = 1.0,
                 nodes: int | None = None, retry: bool = False) -> Callable:
     """The HG core as ``solve(t0, R0, V0, m0, rl10_on, warm_start) -> GuidanceResult``;
+    ``solve.problem(t0, R0, V0, m0, rl10_on)`` the GuidanceProblem it solves;
     ``solve.for_vehicle(v, cn_scale=1.0, nodes=None, retry=False)`` is the same solver for
     another vehicle (the engine-scaled one), C_N scale of guidance's aero model
     (``Environment.cn_scale``) and node count (None: ``config.nodes``).
@@ -162,12 +162,15 @@ def core_solver(vehicle, config: GuidanceConfig, cn_scale: float = 1.0,
         cap = RETRY_NEWTON_FACTOR * SolveOptions().max_newton_iterations
     inflight = SolveOptions(max_newton_iterations=cap) if cap >= 0 else None
 
+    def _problem(t0, R0, V0, m0, rl10_on):
+        return GuidanceProblem(vehicle, t0, R0, V0, m0, rl10_on, env, n_nodes)
+
     def _solve(t0, R0, V0, m0, rl10_on, warm_start):
-        problem = GuidanceProblem(vehicle, t0, R0, V0, m0, rl10_on, env, n_nodes)
-        return solve(problem, warm_start=warm_start,
+        return solve(_problem(t0, R0, V0, m0, rl10_on), warm_start=warm_start,
                      options=inflight if (t0 > 0.0 or retry) else None)
 
     n_nodes = config.nodes if nodes is None else int(nodes)
+    _solve.problem = _problem          # the GuidanceProblem of a call (paper_replay)
     _solve.for_vehicle = _factory(config)
     return _solve
 
@@ -176,7 +179,7 @@ def _factory(config: GuidanceConfig) -> Callable:
     """``factory(vehicle, cn_scale=1.0, nodes=None, retry=False)`` -> :func:`core_solver`."""
     def factory(v, cn_scale=1.0, nodes=None, retry=False):
         return core_solver(v, config, cn_scale, nodes, retry)
-    factory.accepts_nodes = True
+    factory.accepts_model_options = True
     return factory
 
 
@@ -185,7 +188,7 @@ class GuidanceScheduler:
 
     ``solver``: ``solve(t0, R0, V0, m0, rl10_on, warm_start)`` for the nominal vehicle
     (default: the HG core); ``solver_factory(vehicle) -> solver`` builds one for another
-    vehicle (the engine-scaled one; a factory with ``accepts_nodes = True`` also takes
+    vehicle (the engine-scaled one; a factory with ``accepts_model_options = True`` also takes
     ``cn_scale=`` and ``nodes=``: the aero estimate and the retry; without it guidance keeps
     the nominal aero model and never retries; default: ``solver.for_vehicle`` if it has one, as
     :func:`core_solver`'s do, the HG core when ``solver`` is not given; else none: then k is
@@ -406,7 +409,7 @@ class GuidanceScheduler:
             j = e.mass_flow_factor
         s = 1.0
         if (a is not None and a.available and abs(a.s_n - 1.0) >= cfg.aero_min_deviation
-                and getattr(self._solver_factory, "accepts_nodes", False)):
+                and getattr(self._solver_factory, "accepts_model_options", False)):
             s = a.s_n           # (a factory without the keywords builds nominal-aero solvers)
         if self._solver_factory is None:
             return self.vehicle, 1.0, 1.0, 1.0
@@ -450,9 +453,9 @@ class GuidanceScheduler:
                             warm)
         cfg = self.config
         if (not rec.success and cfg.retry_failed_solve and self._solver_factory is not None
-                and getattr(self._solver_factory, "accepts_nodes", False)
-                and cfg.nodes < NODES_MAX):
-            # one retry, cold, on the next node count (see the module docstring)
+                and getattr(self._solver_factory, "accepts_model_options", False)):
+            # one retry, cold, on the next node count (see the module docstring; above the
+            # core's node range the problem refuses it inside _attempt: a failed retry)
             n = cfg.nodes + 1
             again = self._attempt(lambda: self._solver_for(veh, k, s, nodes=n), t0_ns, R0, V0,
                                   m0, rl10_on, None)
