@@ -95,9 +95,9 @@ def fly(case: int = 1, closed_loop: bool = True, nodes: int = 12, *,
         log.add_truth(row)
         if progress is not None:
             progress(ns_to_s(t_ns), st)
-        # the accelerometer truth at the sample, as vehicle_sim puts on /vehicle/state
+        # the accelerometer and attitude truth at the sample, as on /vehicle/state
         est = navigator.update(TruthSample(t_ns, st.R, st.V, st.m, st.rl10_on,
-                                           specific_force(sim.dyn, st)))
+                                           specific_force(sim.dyn, st), st.body_axis))
         if est is not None:                # None: no estimate due (NavConfig.rate_hz)
             log.add_nav(est)
         out = sched.step(t_ns, est)

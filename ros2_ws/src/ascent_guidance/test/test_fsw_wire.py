@@ -30,6 +30,7 @@ def test_specific_force_round_trips_through_both_messages():
     fill_vehicle_state(vs, st, 12_300_000_000, "launch_inertial", f)
     truth = truth_sample_from_msg(vs)
     assert np.array_equal(truth.specific_force, f) and np.array_equal(truth.R, st.R)
+    assert np.array_equal(truth.body_axis, st.body_axis)           # the INS attitude
     est = Navigator(NavConfig(specific_force_sigma_m_s2=0.01, seed=3)).update(truth)
     ns = msgs.NavState()
     fill_nav_state(ns, est, "launch_inertial")

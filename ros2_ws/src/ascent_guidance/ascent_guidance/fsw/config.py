@@ -66,9 +66,13 @@ class NavConfig:
     held over each propagation step (Bar-Shalom's discrete white-noise acceleration model);
     the filter adds specific_force_sigma_m_s2 to it in quadrature (the accelerometer noise it
     integrates). 0 = trust the propagation fully (pure batch averaging of the fixes).
-    Default 0.01: with 0.001 the filter trusted its propagation too much in some dispersed
-    flights (campaign seed 0 runs 10, 16: radial error growing to 4-5 m by MECO, MECO
-    altitude -5 m); with 0.01 they end within 0.6 m.
+    Default 0.001 (with the sensed attitude, filter_attitude_step_threshold_rad > 0): the
+    propagation's own error over a dispersed flight is 0.1-0.6 m / 1-5 mm/s after 180 s
+    (campaign seed 0, 23 runs), so little process noise is needed; closed loop, campaign
+    seed 0 runs 0-199, MECO altitude error 1-sigma 1.24 / 1.14 / 1.04 / 1.01 ft with
+    0.01 / 0.003 / 0.001 / 0. Without the attitude (turns inferred from f) 0.001 trusted the
+    propagation too much in some flights (a turn just after an engine event missed, a turn
+    at the RL10 cutoff: 0.02-0.04 m/s) and 0.01 was needed.
     filter_initial_position_sigma_m / filter_initial_velocity_sigma_m_s: 1-sigma per axis of
     the initial state, which is the first valid fix [m, m/s]; 0 (default) = the fix's own
     sigma (position_sigma_m / velocity_sigma_m_s), otherwise at least that sigma.
@@ -76,6 +80,11 @@ class NavConfig:
     is an attitude step at the sample (turn) or an engine event inside the interval
     (magnitude jump) [m/s^2] (:class:`~.navigation.NavFilter`); 0 = plain trapezoid. Keep it
     well above the accelerometer noise (~ 5 sqrt(18) specific_force_sigma_m_s2).
+    filter_attitude_step_threshold_rad: the sensed body axis (the truth sample's 1_b, an INS's
+    attitude) changing by more than this between two samples is an attitude step at the
+    first of them [rad]; the filter then knows its turns instead of inferring them from the
+    specific force (a turn right after an engine event is no longer missed). 0 = attitude
+    not used (turns inferred from f as before). Keep it above the attitude noise.
     """
 
     position_sigma_m: float = 0.0
@@ -90,10 +99,11 @@ class NavConfig:
     specific_force_bias_m_s2: tuple = (0.0, 0.0, 0.0)
     rate_hz: float = 0.0
     filter: str = "none"
-    filter_process_accel_sigma_m_s2: float = 0.01
+    filter_process_accel_sigma_m_s2: float = 0.001
     filter_initial_position_sigma_m: float = 0.0
     filter_initial_velocity_sigma_m_s: float = 0.0
     filter_force_step_threshold_m_s2: float = 0.02
+    filter_attitude_step_threshold_rad: float = 1e-6
 
     def __post_init__(self) -> None:
         _num(self, "rate_hz", 0.0, 1000.0)
@@ -118,6 +128,7 @@ class NavConfig:
         _num(self, "filter_initial_position_sigma_m", 0.0, 1e5)
         _num(self, "filter_initial_velocity_sigma_m_s", 0.0, 1e3)
         _num(self, "filter_force_step_threshold_m_s2", 0.0, 100.0)
+        _num(self, "filter_attitude_step_threshold_rad", 0.0, 0.1)
         thr, sf = self.filter_force_step_threshold_m_s2, self.specific_force_sigma_m_s2
         if self.filter == "kalman" and 0.0 < thr < 5.0 * math.sqrt(18.0) * sf:
             raise FswConfigError(

@@ -33,6 +33,7 @@ class TruthSample:
     m: float             # mass [kg]
     rl10_on: bool        # RL10 burning
     specific_force: np.ndarray | None = None  # sensed (T + aero)/m [m/s^2]; None: no sensor
+    body_axis: np.ndarray | None = None       # sensed body x axis 1_b (INS attitude) [-]; None: none
 
     def __post_init__(self) -> None:
         if isinstance(self.t_ns, bool) or not isinstance(self.t_ns, (int, np.integer)) or self.t_ns < 0:
@@ -50,6 +51,10 @@ class TruthSample:
         if f.shape != (3,):
             raise FswConfigError(f"TruthSample.specific_force: expected shape (3,), got {f.shape}")
         object.__setattr__(self, "specific_force", f)
+        b = np.full(3, np.nan) if self.body_axis is None else np.asarray(self.body_axis, dtype=float)
+        if b.shape != (3,):
+            raise FswConfigError(f"TruthSample.body_axis: expected shape (3,), got {b.shape}")
+        object.__setattr__(self, "body_axis", b)
 
 
 @dataclass(frozen=True)
@@ -95,6 +100,16 @@ class NavFilter:
     t_k), f_L = f_k+1 - dt trend; if the magnitude jumped (an engine event, e.g. the RL10
     cutoff, at an unknown time inside the interval) f_L = f_k (trapezoid) and |r|^2 / 12 is
     added to the process noise (uniform event time); otherwise f_L = f_k (trapezoid).
+    With the sensed attitude (the samples' body axis 1_b, an INS's gyro output) and
+    ``attitude_step_threshold`` > 0, the attitude steps are not inferred from f: an interval
+    whose end body axes differ by more than the threshold [rad] is a turn at t_k (the
+    attitude command is held between commands, paper Sec. IV / the truth's zero-order hold),
+    flown as above with the trend of the last interval without a turn (kept across the
+    turn); an interval without a turn never reads as one, and only a step above
+    ``step_threshold`` not explained by its trend is an engine event (no trend after it). A
+    turn with no trend (right after an engine event, where inferring turns from f missed
+    it) rotates f_k with the body, shortest arc from 1_b(t_k) to 1_b(t_k+1). A turn at the
+    start of the RL10 cutoff interval: see :meth:`_rl10_cutoff_forces`.
     Process noise: discrete white-noise acceleration, Q = s^2 G G^T, G = [dt^2 / 2, dt],
     s^2 = accel_sigma^2 (unmodelled) + accel_noise_sigma^2 (accelerometer white noise).
     Update: sequential scalar updates (position, then velocity; equal to the joint update as
@@ -105,7 +120,8 @@ class NavFilter:
 
     def __init__(self, vehicle, fix_sigmas: tuple[float, float],
                  initial_sigmas: tuple[float, float], accel_sigma: float,
-                 accel_noise_sigma: float = 0.0, step_threshold: float = 0.0) -> None:
+                 accel_noise_sigma: float = 0.0, step_threshold: float = 0.0,
+                 attitude_step_threshold: float = 0.0) -> None:
         self._g = _gravity.make_scalar(vehicle)
         self._r_e = float(getattr(vehicle, "r_e", 0.0))
         self._h_rl10 = float(getattr(vehicle, "h_rl10", math.inf))
@@ -117,6 +133,8 @@ class NavFilter:
         self.P = np.full((2, 2), np.inf)      # per-axis covariance of [p, v]
         self.t_ns: int | None = None
         self._f = np.full(3, np.nan)          # specific force at t_ns [m/s^2]
+        self._b = np.full(3, np.nan)          # sensed body axis at t_ns [-]
+        self._att_step = float(attitude_step_threshold)   # [rad]; 0: attitude not used
         self._step = float(step_threshold)    # specific force step detection [m/s^2]
         self._rate: np.ndarray | None = None  # trend of f over the last interval [m/s^3]
         self._turn: tuple | None = None       # (dt, trend before) of an attitude step interval
@@ -129,9 +147,55 @@ class NavFilter:
     def _gravity(self, R: np.ndarray) -> np.ndarray:
         return np.array(self._g(float(R[0]), float(R[1]), float(R[2])))
 
-    def _left_force(self, dt: float, f0: np.ndarray, f1: np.ndarray) -> tuple[np.ndarray, float]:
+    def _turned(self, b1: np.ndarray) -> bool | None:
+        """Did the body axis step between the last sample and this one (None: unknown)?"""
+        b0 = self._b
+        if self._att_step <= 0.0 or not (np.all(np.isfinite(b0)) and np.all(np.isfinite(b1))):
+            return None
+        c = float(b0 @ b1) / math.sqrt(float(b0 @ b0) * float(b1 @ b1))
+        return math.acos(min(1.0, max(-1.0, c))) > self._att_step
+
+    @staticmethod
+    def _rotate(v: np.ndarray, b0: np.ndarray, b1: np.ndarray) -> np.ndarray:
+        """v rotated by the shortest-arc rotation taking the direction b0 onto b1."""
+        u0, u1 = b0 / np.linalg.norm(b0), b1 / np.linalg.norm(b1)
+        k = np.cross(u0, u1)
+        s, c = float(np.linalg.norm(k)), float(u0 @ u1)
+        if s == 0.0:
+            return v
+        k = k / s
+        return v * c + np.cross(k, v) * s + k * (float(k @ v) * (1.0 - c))
+
+    def _left_force_known(self, dt: float, f0: np.ndarray, f1: np.ndarray,
+                          turned: bool, b1: np.ndarray) -> tuple[np.ndarray, float]:
+        """:meth:`_left_force` with the attitude steps known from the sensed body axis."""
+        turn, self._turn = self._turn, None
+        if turned:
+            trend = self._rate                        # last interval without a turn
+            if trend is None:                         # none yet: the force turns with the body
+                return self._rotate(f0, self._b, b1), 0.0
+            self._turn = (dt, trend)
+            return f1 - trend * dt, 0.0
+        rate = (f1 - f0) / dt
+        if turn is not None:
+            self._correct_turn(turn, rate)
+        trend, self._rate = self._rate, rate
+        if self._step <= 0.0 or trend is None:
+            return f0, 0.0
+        nr = float(np.linalg.norm(f1 - f0 - trend * dt))
+        if nr <= self._step:
+            return f0, 0.0
+        self._rate = None                             # an engine event spoils the trend
+        return f0, nr * nr / 12.0
+
+    def _left_force(self, dt: float, f0: np.ndarray, f1: np.ndarray,
+                    turned: bool | None = None, b1: np.ndarray | None = None
+                    ) -> tuple[np.ndarray, float]:
         """Specific force just after t_k and the variance [m^2/s^4] of a thrust step of
-        unknown time in (t_k, t_k+1) (see the class docstring); updates the trend."""
+        unknown time in (t_k, t_k+1) (see the class docstring); updates the trend.
+        ``turned``: whether the body axis stepped at t_k (None: unknown, inferred from f)."""
+        if turned is not None:
+            return self._left_force_known(dt, f0, f1, turned, b1)
         trend, self._rate = self._rate, (f1 - f0) / dt
         turn, self._turn = self._turn, None
         if turn is not None:
@@ -157,18 +221,28 @@ class NavFilter:
         vanishes at t_k+1). Skipped if delta exceeds the step threshold (not a smooth turn)."""
         dt, before = turn
         delta = (before - trend_after) * dt
-        if float(np.linalg.norm(delta)) > self._step:
+        if self._step > 0.0 and float(np.linalg.norm(delta)) > self._step:
             return
         self.X = np.array([self.X[0] + delta * (dt * dt / 3.0), self.X[1] + delta * (0.5 * dt)])
 
-    def _rl10_cutoff_forces(self, dt: float, f0: np.ndarray, f1: np.ndarray):
+    def _rl10_cutoff_forces(self, dt: float, f0: np.ndarray, f1: np.ndarray,
+                            b1: np.ndarray | None = None):
         """End forces (fL, fR) of the linear profile with the same first and second integral
         over the interval as f0 + r t up to the RL10 cutoff and f1 - r (dt - t) after it (r
         the trend of the previous interval, kept for the next one); the cutoff time tau is where
         the altitude reaches h_RL10 (Eq. 9, the truth's event): the root in [0, dt] of
         h0 + h' tau + h'' tau^2 / 2 = h_RL10 with h' = V . 1_R and
         h'' = (f0 + g) . 1_R + (|V|^2 - h'^2) / |R| at the state (the middle of the interval
-        if there is none)."""
+        if there is none).
+
+        ``b1``: the body axis after an attitude step at t_k (None: no step). f0 is then the
+        force before the turn; the force after it, before the cutoff, is the post-cutoff
+        profile plus the RL10's specific thrust a 1_b (Eq. 1: thrust along the body axis),
+        f0 <- f1 - r dt + a b1, with a the drop of |f| at tau,
+        a = |f0 + r tau| - |f1 - r (dt - tau)| (the turn changes |f| only to second order in
+        the small aerodynamic normal force; rotating f0 with the body instead would ignore
+        the normal force's change with the angle of attack: 0.013 m/s left in a 0.6 deg turn
+        at the cutoff, against 8e-4 m/s with this (campaign seed 0 run 3))."""
         R0, V0 = self.X
         r0 = float(np.linalg.norm(R0))
         u_r = R0 / r0
@@ -181,18 +255,24 @@ class NavFilter:
         tau = min(max(tau, 0.0), dt) if math.isfinite(tau) else 0.5 * dt
         r = self._rate if self._rate is not None else np.zeros(3)
         u = dt - tau
+        if b1 is not None:
+            a = float(np.linalg.norm(f0 + r * tau) - np.linalg.norm(f1 - r * u))
+            f0 = f1 - r * dt + (a / float(np.linalg.norm(b1))) * b1
         dv = f0 * tau + r * (0.5 * tau * tau) + f1 * u - r * (0.5 * u * u)        # int f
         dr = (f0 * (dt * tau - 0.5 * tau * tau) + r * (0.5 * dt * tau * tau - tau ** 3 / 3.0)
               + f1 * (0.5 * u * u) - r * (u ** 3 / 3.0))          # int (dt - s) f(s) ds
         fL = 6.0 * dr / (dt * dt) - 2.0 * dv / dt
         return fL, 2.0 * dv / dt - fL
 
-    def _propagate(self, dt: float, f1: np.ndarray, rl10_on: bool | None = None) -> bool:
+    def _propagate(self, dt: float, f1: np.ndarray, rl10_on: bool | None = None,
+                   b1: np.ndarray | None = None) -> bool:
         f0 = self._f
         ok0, ok1 = bool(np.all(np.isfinite(f0))), bool(np.all(np.isfinite(f1)))
         if not (ok0 or ok1):
             return False
         q = self._q
+        b1 = np.full(3, np.nan) if b1 is None else b1
+        turned = self._turned(b1)
         if ok0 and ok1 and self._rl10 is True and rl10_on is False:
             # the RL10 cutoff inside the interval, at the altitude crossing (not a step of
             # unknown time: no added uncertainty); a pending turn correction is applied
@@ -200,9 +280,9 @@ class NavFilter:
             turn, self._turn = self._turn, None
             if turn is not None and self._rate is not None:
                 self._correct_turn(turn, self._rate)
-            fL, fR = self._rl10_cutoff_forces(dt, f0, f1)
+            fL, fR = self._rl10_cutoff_forces(dt, f0, f1, b1 if turned else None)
         elif ok0 and ok1:
-            fL, q_step = self._left_force(dt, f0, f1)
+            fL, q_step = self._left_force(dt, f0, f1, turned, b1)
             q += q_step
             fR = f1
         else:
@@ -236,17 +316,20 @@ class NavFilter:
             self.P = 0.5 * (self.P + self.P.T)
 
     def step(self, t_ns: int, f: np.ndarray, R: np.ndarray, V: np.ndarray,
-             rl10_on: bool | None = None) -> bool:
+             rl10_on: bool | None = None, body_axis: np.ndarray | None = None) -> bool:
         """Propagate to t_ns with the specific force f there, then update with the fix
         (R, V) if finite; returns True if the filter has a state. ``rl10_on``: the RL10
         state of the sample (None: unknown); a change from on to off between two samples
-        is the cutoff at h_RL10, integrated at its altitude crossing."""
+        is the cutoff at h_RL10, integrated at its altitude crossing. ``body_axis``: the
+        sensed body axis of the sample (None / non-finite: unknown; see the class
+        docstring)."""
         fix = (np.array(R, dtype=float), np.array(V, dtype=float))
         fix_ok = bool(np.all(np.isfinite(fix[0])) and np.all(np.isfinite(fix[1])))
         f = np.array(f, dtype=float)
+        b = np.full(3, np.nan) if body_axis is None else np.array(body_axis, dtype=float)
         if self.X is not None and t_ns > self.t_ns:
             if not self._propagate((t_ns - self.t_ns) / 1e9, f,
-                                   None if rl10_on is None else bool(rl10_on)):
+                                   None if rl10_on is None else bool(rl10_on), b):
                 self.X = None                # no accelerometer: start again from the fix
                 self._rate = self._turn = None
         if self.X is None:
@@ -256,7 +339,7 @@ class NavFilter:
         elif fix_ok:
             self._fix(fix)
         if self.X is not None:
-            self.t_ns, self._f = int(t_ns), f
+            self.t_ns, self._f, self._b = int(t_ns), f, b
             self._rl10 = None if rl10_on is None else bool(rl10_on)
         return self.X is not None
 
@@ -279,7 +362,8 @@ class Navigator:
             self.filter = NavFilter(vehicle, (cfg.position_sigma_m, cfg.velocity_sigma_m_s),
                                     cfg.initial_sigmas, cfg.filter_process_accel_sigma_m_s2,
                                     cfg.specific_force_sigma_m_s2,
-                                    cfg.filter_force_step_threshold_m_s2)
+                                    cfg.filter_force_step_threshold_m_s2,
+                                    cfg.filter_attitude_step_threshold_rad)
         self._rng = np.random.default_rng(self.config.seed)
         self._rng_f = np.random.default_rng((self.config.seed, 1))   # accelerometer stream
         self._f_bias = np.array(self.config.specific_force_bias_m_s2, dtype=float)
@@ -329,7 +413,7 @@ class Navigator:
         valid = bool(np.all(np.isfinite(R)) and np.all(np.isfinite(V)) and math.isfinite(m))
         sig_p, sig_v = cfg.position_sigma_m, cfg.velocity_sigma_m_s
         if self.filter is not None:         # the noisy sample is the fix
-            if self.filter.step(src.t_ns, f, R, V, src.rl10_on):
+            if self.filter.step(src.t_ns, f, R, V, src.rl10_on, src.body_axis):
                 R, V = self.filter.X[0].copy(), self.filter.X[1].copy()
                 sig_p, sig_v = self.filter.sigmas
             else:

@@ -37,7 +37,7 @@ def header_ns(msg) -> int:
 # ---- /vehicle/state ------------------------------------------------------------------------
 def truth_sample_from_msg(msg) -> TruthSample:
     return TruthSample(_ns(msg.header.stamp), _arr(msg.position), _arr(msg.velocity),
-                       msg.mass, msg.rl10_on, _arr(msg.specific_force))
+                       msg.mass, msg.rl10_on, _arr(msg.specific_force), _arr(msg.body_axis))
 
 
 def truth_row_from_msg(msg, t: float) -> dict:
