@@ -6,10 +6,11 @@ Campaign seed 0 (default dispersions, navigation filter): run 3 turns by 0.6 deg
 144.85 s and turns at the 145.0 s command right after it. The truth samples of each flight
 are replayed into a NavFilter propagating alone (the first sample's state, no fixes after
 it) and compared with the truth simulator's own state at the last sample (an independent
-RK4 integration of the same flight). Expectation: with the sensed attitude the velocity
-error stays below the random walk the default process noise allows over the flight,
-sigma_a sqrt(dt T) = 0.001 sqrt(0.1 x 180) = 4.2e-3 m/s; inferring the turns from the
-specific force (the filter before the attitude was used) leaves 0.04 / 0.024 m/s.
+RK4 integration of the same flight). Expectation: the turn at the event is worth
+|delta f| dt / 2 = 0.2-0.4 m/s^2 x 0.05 s = 0.01-0.02 m/s if flown with the pre-turn force
+(inferring the turns from f: measured 0.040 / 0.024 m/s at MECO); with the sensed attitude
+the error is the smooth-arc propagation floor of these flights (trapezoids between
+samples, measured 1.2e-3 / 1.6e-3 m/s), asserted below 3e-3 m/s.
 """
 import numpy as np
 import pytest
@@ -37,7 +38,13 @@ def _truth_samples(monkeypatch, run_id):
     log = fly(1, nav=nav, case_config=cc)
     assert log.meco is not None
     monkeypatch.setattr(navigation.Navigator, "update", update)
-    return samples
+    return samples, {e["name"]: e["t"] for e in log.events}
+
+
+def _turned_at(samples, t):
+    """Did the body axis step at the sample stamped t [s] (the command issued there)?"""
+    k = next(i for i, s in enumerate(samples) if s.t_ns == round(t * 1e9))
+    return not np.array_equal(samples[k].body_axis, samples[k + 1].body_axis)
 
 
 def _propagate(samples, attitude: bool):
@@ -52,11 +59,11 @@ def _propagate(samples, attitude: bool):
     return float(np.linalg.norm(f.X[1] - samples[-1].V))
 
 
-@pytest.mark.parametrize("run_id", [3, 883])
-def test_turns_at_engine_events_stay_inside_the_process_noise(monkeypatch, run_id):
-    samples = _truth_samples(monkeypatch, run_id)
-    T = (samples[-1].t_ns - samples[0].t_ns) / 1e9
-    budget = NavConfig().filter_process_accel_sigma_m_s2 * np.sqrt(0.1 * T)
-    assert 175.0 < T < 190.0
-    assert _propagate(samples, attitude=True) < budget
-    assert _propagate(samples, attitude=False) > 5.0 * budget
+@pytest.mark.parametrize("run_id, event, t_event, t_turn", [
+    (3, "rl10_cutoff", (87.0, 87.1), 87.0),
+    (883, "accel_limit_onset", (144.8, 145.0), 145.0)])
+def test_a_turn_at_an_engine_event(monkeypatch, run_id, event, t_event, t_turn):
+    samples, events = _truth_samples(monkeypatch, run_id)
+    assert t_event[0] < events[event] < t_event[1] and _turned_at(samples, t_turn)
+    assert _propagate(samples, attitude=True) < 3e-3
+    assert _propagate(samples, attitude=False) > 0.02

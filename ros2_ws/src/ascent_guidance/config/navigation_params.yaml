@@ -21,5 +21,5 @@ navigation:
     filter_initial_position_sigma_m: 0.0     # initial 1-sigma [m] (0: position_sigma_m)
     filter_initial_velocity_sigma_m_s: 0.0   # initial 1-sigma [m/s] (0: velocity_sigma_m_s)
     filter_force_step_threshold_m_s2: 0.02   # specific force step detection [m/s^2] (0: off)
-    filter_attitude_step_threshold_rad: 1.0e-6   # sensed body-axis step = a turn [rad] (0: attitude unused)
+    filter_attitude_step_threshold_rad: 1.0e-6   # sensed body-axis step = a turn [rad] (0: attitude unused; then process accel 0.01)
     vehicle_file: ""                 # vehicle of the filter's gravity and h_RL10 ('' = X-33)

@@ -52,29 +52,66 @@ def _fly(veh, pieces, axis, n, R0, V0, attitude, rl10=None):
     return f.X
 
 
-def test_turn_right_after_an_engine_event_is_seen_with_the_attitude():
+def _kink_then_turn(dn):
+    """|f| = 20 + t along b0 until a kink at 0.95 s (then constant), a 0.02 rad turn at the
+    1.0 s sample with the force turning with the body plus a normal-force change dn."""
+    b0, th = np.array([0.6, 0.0, 0.8]), 0.02
+    f_k = 20.0 * b0 + 1.0 * b0 * 0.95
+    pieces = [(0.0, 20.0 * b0, 1.0 * b0), (0.95, f_k, np.zeros(3)),
+              (1.0, _rot_y(f_k, th) + dn, np.zeros(3))]
+    return pieces, (lambda t: b0 if t <= 1.0 + 1e-12 else _rot_y(b0, th)), b0
+
+
+@pytest.mark.parametrize("dn_size", [0.0, 0.01])
+def test_turn_right_after_an_engine_event_is_seen_with_the_attitude(dn_size):
     """The magnitude trend stops inside (0.9, 1.0) s (a kink, like the acceleration-limit
     onset: read as an engine event, no trend after it), and the body turns by 0.02 rad at
-    the 1.0 s sample, the force turning with it. Inferring turns from f, the interval after
-    an engine event has no trend to see the turn against and integrates across it with the
-    old force (error ~ |f| 0.02 dt / 2 = 0.02 m/s); with the sensed body axis the turn is
-    known and the force is rotated with the body: only the kink's own trapezoid error is left."""
+    the 1.0 s sample. Inferring turns from f, the interval after an engine event has no
+    trend to see the turn against and integrates across it with the old force (error
+    ~ |f| 0.02 dt / 2 = 0.02 m/s); with the sensed body axis the turn is known and f_k is
+    rotated with the body. Left: the kink's own trapezoid error, slope (dt / 2)^2 / 2 =
+    1.25e-3 m/s along b0, plus dn dt / 2 (the rotation does not know the normal-force
+    change; dn normal to b0, below the step threshold so no process noise is added)."""
     veh = SimpleNamespace(mu=0.0, r_e=6.378e6, j2=0.0, latitude=0.5)
-    b0, th = np.array([0.6, 0.0, 0.8]), 0.02
-    f_k = 20.0 * b0 + 1.0 * b0 * 0.95                 # magnitude 20 + t until the kink
-    pieces = [(0.0, 20.0 * b0, 1.0 * b0), (0.95, f_k, np.zeros(3)),
-              (1.0, _rot_y(f_k, th), np.zeros(3))]
-    axis = lambda t: b0 if t <= 1.0 + 1e-12 else _rot_y(b0, th)    # noqa: E731
+    pieces, axis, b0 = _kink_then_turn(dn_size * np.array([0.0, 1.0, 0.0]))
     R0, V0 = np.array([6.4e6, 0.0, 0.0]), np.array([100.0, 20.0, 300.0])
     n = 21
     R_x, V_x = _exact(pieces, (n - 1) * DT, R0, V0)
-    # the trapezoid across a slope change of 1 m/s^3 in the middle of the interval is off
-    # by slope (dt / 2)^2 / 2 = 1.25e-3 m/s (along b0); the turn adds nothing to that
-    kink = 1.0 * (DT / 2.0) ** 2 / 2.0
+    expected = np.hypot(1.0 * (DT / 2.0) ** 2 / 2.0, dn_size * DT / 2.0)
     X = _fly(veh, pieces, axis, n, R0, V0, attitude=True)
-    assert np.linalg.norm(X[1] - V_x) == pytest.approx(kink, rel=1e-6)
+    assert np.linalg.norm(X[1] - V_x) == pytest.approx(expected, rel=1e-6)
     X = _fly(veh, pieces, axis, n, R0, V0, attitude=False)
     assert np.abs(X[1] - V_x).max() > 0.01
+
+
+def test_unknown_body_axis_is_the_inferred_path_bit_for_bit():
+    """A zero (an unfilled message field) or non-finite body axis is no attitude at all."""
+    veh = SimpleNamespace(mu=0.0, r_e=6.378e6, j2=0.0, latitude=0.5)
+    pieces, _, _ = _kink_then_turn(np.zeros(3))
+    R0, V0 = np.array([6.4e6, 0.0, 0.0]), np.array([100.0, 20.0, 300.0])
+    ref = _fly(veh, pieces, lambda t: None, 21, R0, V0, attitude=False)
+    for axis in (lambda t: np.zeros(3), lambda t: np.full(3, np.nan), lambda t: None):
+        assert np.array_equal(_fly(veh, pieces, axis, 21, R0, V0, attitude=True), ref)
+
+
+def test_a_turn_at_every_sample():
+    """The filter rate equals the command rate: the body turns by 0.01 rad at every sample
+    from 0.2 s on, |f| = 20 + 0.5 t along the body axis held in each interval. A turn right
+    after a turn is flown by rotating f_k with the body (exact here) and alternates with the
+    trend method, whose error per turn is at most |trend| theta dt^2 / 2 = 2.5e-5 m/s; the
+    inferred path integrates every other turn with the old force (0.2 m/s^2 x dt / 2)."""
+    veh = SimpleNamespace(mu=0.0, r_e=6.378e6, j2=0.0, latitude=0.5)
+    b0, th, n = np.array([0.6, 0.0, 0.8]), 0.01, 31
+    axes = [_rot_y(b0, th * max(k - 1, 0)) if k else b0 for k in range(n + 1)]
+    # axis of interval k, [k dt, (k + 1) dt): turned at every sample from k = 1 on
+    pieces = [(k * DT, (20.0 + 0.5 * k * DT) * axes[k], 0.5 * axes[k]) for k in range(n)]
+    axis = lambda t: axes[int(round(t / DT)) - 1] if t > 1e-12 else b0    # noqa: E731
+    R0, V0 = np.array([6.4e6, 0.0, 0.0]), np.array([100.0, 20.0, 300.0])
+    R_x, V_x = _exact(pieces, (n - 1) * DT, R0, V0)
+    err_known = np.linalg.norm(_fly(veh, pieces, axis, n, R0, V0, attitude=True)[1] - V_x)
+    err_inferred = np.linalg.norm(_fly(veh, pieces, axis, n, R0, V0, attitude=False)[1] - V_x)
+    assert err_known < (n - 2) * 0.5 * th * DT ** 2 / 2.0
+    assert err_inferred > 10.0 * err_known
 
 
 def test_turn_at_the_start_of_the_rl10_cutoff_interval():
@@ -104,7 +141,7 @@ def test_turn_at_the_start_of_the_rl10_cutoff_interval():
     second_order = abs(0.5 * (0.5 ** 2 / 20.0 - 0.6 ** 2 / 14.0)) * tau
     X = _fly(veh, pieces, axis, n, R0, V0, attitude=True, rl10=rl10)
     err_known = np.abs(X[1] - V_x).max()
-    assert err_known < 2.0 * second_order                 # 2x: tau from the state's h''
+    assert err_known == pytest.approx(second_order, rel=0.01)   # 1 %: tau from the state's h''
     X = _fly(veh, pieces, axis, n, R0, V0, attitude=False, rl10=rl10)
     assert np.abs(X[1] - V_x).max() > 0.005 > 10.0 * err_known
 
@@ -129,3 +166,28 @@ def test_bad_body_axis_and_threshold_one_line_errors():
             NavConfig(filter_attitude_step_threshold_rad=bad)
         assert str(ei.value).startswith("NavConfig.filter_attitude_step_threshold_rad:")
         assert "\n" not in str(ei.value)
+
+
+def test_navigator_hands_the_sensed_attitude_and_threshold_to_its_filter():
+    """Through Navigator (the node's and the runner's path): the same noisy fixes give a
+    different estimate after the turn when the samples carry the body axis, and the same one
+    when the config turns the attitude off (threshold 0)."""
+    from ascent_guidance.fsw import Navigator
+    veh = SimpleNamespace(mu=0.0, r_e=6.378e6, j2=0.0, latitude=0.5)
+    pieces, axis, _ = _kink_then_turn(np.zeros(3))
+    R0, V0 = np.array([6.4e6, 0.0, 0.0]), np.array([100.0, 20.0, 300.0])
+
+    def last(threshold, with_axis):
+        nav = Navigator(NavConfig(position_sigma_m=5.0, velocity_sigma_m_s=0.1, seed=4,
+                                  filter="kalman", filter_attitude_step_threshold_rad=threshold),
+                        vehicle=veh)
+        for k in range(21):
+            t = k * DT
+            R, V = _exact(pieces, t, R0, V0)
+            e = nav.update(TruthSample(k * PERIOD, R, V, 1e5, True, _force(pieces, t),
+                                       axis(t) if with_axis else None))
+        return e.V
+
+    on = NavConfig().filter_attitude_step_threshold_rad
+    assert not np.array_equal(last(on, True), last(on, False))
+    assert np.array_equal(last(0.0, True), last(on, False))

@@ -72,19 +72,23 @@ class NavConfig:
     seed 0 runs 0-199, MECO altitude error 1-sigma 1.24 / 1.14 / 1.04 / 1.01 ft with
     0.01 / 0.003 / 0.001 / 0. Without the attitude (turns inferred from f) 0.001 trusted the
     propagation too much in some flights (a turn just after an engine event missed, a turn
-    at the RL10 cutoff: 0.02-0.04 m/s) and 0.01 was needed.
+    at the RL10 cutoff: 0.02-0.04 m/s) and 0.01 was needed: with the attitude off (0 below),
+    set 0.01.
     filter_initial_position_sigma_m / filter_initial_velocity_sigma_m_s: 1-sigma per axis of
     the initial state, which is the first valid fix [m, m/s]; 0 (default) = the fix's own
     sigma (position_sigma_m / velocity_sigma_m_s), otherwise at least that sigma.
     filter_force_step_threshold_m_s2: a specific force step above its trend larger than this
-    is an attitude step at the sample (turn) or an engine event inside the interval
-    (magnitude jump) [m/s^2] (:class:`~.navigation.NavFilter`); 0 = plain trapezoid. Keep it
+    is an engine event inside the interval (magnitude jump) or, without the sensed attitude,
+    an attitude step at the sample (turn) [m/s^2] (:class:`~.navigation.NavFilter`);
+    0 = plain trapezoid. Keep it
     well above the accelerometer noise (~ 5 sqrt(18) specific_force_sigma_m_s2).
     filter_attitude_step_threshold_rad: the sensed body axis (the truth sample's 1_b, an INS's
     attitude) changing by more than this between two samples is an attitude step at the
     first of them [rad]; the filter then knows its turns instead of inferring them from the
     specific force (a turn right after an engine event is no longer missed). 0 = attitude
-    not used (turns inferred from f as before). Keep it above the attitude noise.
+    not used (turns inferred from f as before; then raise filter_process_accel_sigma_m_s2
+    to 0.01). Keep it above the attitude noise (noise above it reads as a turn at every
+    sample: still flown, by rotating the force with the body).
     """
 
     position_sigma_m: float = 0.0

@@ -108,8 +108,10 @@ class NavFilter:
     turn); an interval without a turn never reads as one, and only a step above
     ``step_threshold`` not explained by its trend is an engine event (no trend after it). A
     turn with no trend (right after an engine event, where inferring turns from f missed
-    it) rotates f_k with the body, shortest arc from 1_b(t_k) to 1_b(t_k+1). A turn at the
-    start of the RL10 cutoff interval: see :meth:`_rl10_cutoff_forces`.
+    it) or right after another turn (a filter rate equal to the command rate, or attitude
+    noise above the threshold) rotates f_k with the body: :meth:`_turn_force`. A turn at
+    the start of the RL10 cutoff interval: see :meth:`_rl10_cutoff_forces`. A body axis
+    that is not finite or shorter than 1e-9 (an unfilled message field) is unknown.
     Process noise: discrete white-noise acceleration, Q = s^2 G G^T, G = [dt^2 / 2, dt],
     s^2 = accel_sigma^2 (unmodelled) + accel_noise_sigma^2 (accelerometer white noise).
     Update: sequential scalar updates (position, then velocity; equal to the joint update as
@@ -166,38 +168,37 @@ class NavFilter:
         k = k / s
         return v * c + np.cross(k, v) * s + k * (float(k @ v) * (1.0 - c))
 
-    def _left_force_known(self, dt: float, f0: np.ndarray, f1: np.ndarray,
-                          turned: bool, b1: np.ndarray) -> tuple[np.ndarray, float]:
-        """:meth:`_left_force` with the attitude steps known from the sensed body axis."""
-        turn, self._turn = self._turn, None
-        if turned:
-            trend = self._rate                        # last interval without a turn
-            if trend is None:                         # none yet: the force turns with the body
-                return self._rotate(f0, self._b, b1), 0.0
+    def _turn_force(self, dt: float, f0: np.ndarray, f1: np.ndarray, b1: np.ndarray,
+                    pending) -> np.ndarray:
+        """Specific force just after a known attitude step at t_k (sensed body axis).
+        After an interval without a turn, with its trend: f_k+1 - trend dt, corrected with the
+        next trend (as an inferred turn). Otherwise (no trend: the start or an engine event
+        just before; or the interval before was a turn too, its trend spoiled) the force
+        turns with the body, f_k rotated by the shortest arc from 1_b(t_k) to 1_b(t_k+1)
+        (this ignores the normal force's change with the angle of attack), and the trend is
+        taken from this interval in the turned frame, (f_k+1 - rotated f_k) / dt, which also
+        completes the pending correction of the turn before."""
+        trend = self._rate
+        if trend is not None and pending is None:
             self._turn = (dt, trend)
-            return f1 - trend * dt, 0.0
-        rate = (f1 - f0) / dt
-        if turn is not None:
-            self._correct_turn(turn, rate)
-        trend, self._rate = self._rate, rate
-        if self._step <= 0.0 or trend is None:
-            return f0, 0.0
-        nr = float(np.linalg.norm(f1 - f0 - trend * dt))
-        if nr <= self._step:
-            return f0, 0.0
-        self._rate = None                             # an engine event spoils the trend
-        return f0, nr * nr / 12.0
+            return f1 - trend * dt
+        fL = self._rotate(f0, self._b, b1)
+        self._rate = (f1 - fL) / dt
+        if pending is not None:
+            self._correct_turn(pending, self._rate)
+        return fL
 
     def _left_force(self, dt: float, f0: np.ndarray, f1: np.ndarray,
                     turned: bool | None = None, b1: np.ndarray | None = None
                     ) -> tuple[np.ndarray, float]:
         """Specific force just after t_k and the variance [m^2/s^4] of a thrust step of
         unknown time in (t_k, t_k+1) (see the class docstring); updates the trend.
-        ``turned``: whether the body axis stepped at t_k (None: unknown, inferred from f)."""
-        if turned is not None:
-            return self._left_force_known(dt, f0, f1, turned, b1)
-        trend, self._rate = self._rate, (f1 - f0) / dt
+        ``turned``: whether the body axis stepped at t_k (None: unknown, turns inferred from
+        f); ``b1``: the body axis at t_k+1 (used for a known turn)."""
         turn, self._turn = self._turn, None
+        if turned:
+            return self._turn_force(dt, f0, f1, b1, turn), 0.0
+        trend, self._rate = self._rate, (f1 - f0) / dt
         if turn is not None:
             self._correct_turn(turn, self._rate)
         if self._step <= 0.0 or trend is None:
@@ -207,9 +208,9 @@ class NavFilter:
         if nr <= self._step:
             return f0, 0.0
         self._rate = None                             # the step spoils this interval's trend
-        if abs(float(np.linalg.norm(f1) - np.linalg.norm(f0))) <= 0.5 * nr:
+        if turned is None and abs(float(np.linalg.norm(f1) - np.linalg.norm(f0))) <= 0.5 * nr:
             self._turn = (dt, trend)                  # corrected with the next trend
-            return f1 - trend * dt, 0.0               # attitude step at t_k
+            return f1 - trend * dt, 0.0               # inferred attitude step at t_k
         return f0, nr * nr / 12.0                     # thrust step at an unknown time
 
     def _correct_turn(self, turn, trend_after) -> None:
@@ -218,7 +219,8 @@ class NavFilter:
         gives the trend after the step, so the left-end force moves by
         delta = (trend_before - trend_after) dt, i.e. the state at t_k+1 by
         dV = delta dt / 2 and dR = delta dt^2 / 3 (a linear change of the force profile that
-        vanishes at t_k+1). Skipped if delta exceeds the step threshold (not a smooth turn)."""
+        vanishes at t_k+1). Skipped if delta exceeds the step threshold (not a smooth turn;
+        never with a threshold of 0)."""
         dt, before = turn
         delta = (before - trend_after) * dt
         if self._step > 0.0 and float(np.linalg.norm(delta)) > self._step:
@@ -264,14 +266,13 @@ class NavFilter:
         fL = 6.0 * dr / (dt * dt) - 2.0 * dv / dt
         return fL, 2.0 * dv / dt - fL
 
-    def _propagate(self, dt: float, f1: np.ndarray, rl10_on: bool | None = None,
-                   b1: np.ndarray | None = None) -> bool:
+    def _propagate(self, dt: float, f1: np.ndarray, rl10_on: bool | None,
+                   b1: np.ndarray) -> bool:
         f0 = self._f
         ok0, ok1 = bool(np.all(np.isfinite(f0))), bool(np.all(np.isfinite(f1)))
         if not (ok0 or ok1):
             return False
         q = self._q
-        b1 = np.full(3, np.nan) if b1 is None else b1
         turned = self._turned(b1)
         if ok0 and ok1 and self._rl10 is True and rl10_on is False:
             # the RL10 cutoff inside the interval, at the altitude crossing (not a step of
@@ -327,6 +328,8 @@ class NavFilter:
         fix_ok = bool(np.all(np.isfinite(fix[0])) and np.all(np.isfinite(fix[1])))
         f = np.array(f, dtype=float)
         b = np.full(3, np.nan) if body_axis is None else np.array(body_axis, dtype=float)
+        if not (np.all(np.isfinite(b)) and float(np.linalg.norm(b)) >= 1e-9):
+            b = np.full(3, np.nan)              # unknown attitude (e.g. an unfilled field)
         if self.X is not None and t_ns > self.t_ns:
             if not self._propagate((t_ns - self.t_ns) / 1e9, f,
                                    None if rl10_on is None else bool(rl10_on), b):
