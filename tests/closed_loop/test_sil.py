@@ -87,3 +87,21 @@ def test_fly_timeout_stops_everything_and_says_so_in_one_line(ros_env, tmp_path)
     # the nodes were stopped with SIGTERM and shut down cleanly: guidance's close() ran
     assert (tmp_path / "t" / "logs" / "guidance_solutions.npz").exists() or \
         "guidance ready" not in (tmp_path / "t" / "logs" / "guidance.log").read_text()
+
+
+def test_sil_navigation_filter_equals_offline(ros_env, tmp_path):
+    """The campaign's navigation (10 m / 0.1 m/s fixes, Kalman filter with the accelerometer
+    and the sensed attitude) run by the navigation node on /vehicle/state (specific force and
+    body axis crossing the wire) gives the offline runner's flight bit for bit."""
+    from types import SimpleNamespace
+
+    from ascent_guidance.fly import fly_sil
+    from ascent_guidance.fsw import NavConfig
+    nav = dict(position_sigma_m=10.0, velocity_sigma_m_s=0.1, seed=7, filter="kalman")
+    off = fly(1, nav=NavConfig(**nav))
+    hooks = SimpleNamespace(overrides={"navigation": nav})
+    sil, _ = fly_sil(1, True, 12, str(tmp_path / "nav"), False, 120.0, progress=lambda s: None,
+                     hooks=hooks)
+    _assert_same_flight(sil, off)
+    assert np.array_equal(sil.nav["V"], off.nav["V"])
+    assert not np.array_equal(off.nav["R"], off.truth["R"][:len(off.nav["R"])])   # noisy
