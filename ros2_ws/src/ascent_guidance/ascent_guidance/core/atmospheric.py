@@ -230,10 +230,8 @@ class CollocationTerms:
         if self.wind is not None and not self.wind.calm:
             g_R -= np.einsum("nij,ni->nj", self._wind_jac(R, t_si), g_u)
         W = sc.W
-        A = af.A / W
-        N1n = (af.N / W)[:, None] * af.one_n
         # pressure in units such that (A_e / r_bar^2) p is a force / W_bar (nondim.Scales)
-        pa = sc.pressure(atm.p)
+        A, N1n, pa = self._force_fields(af.A, af.N, af.one_n, atm.p)
         return NodalAtmos(A, N1n, g_u * sc.v / W, g_R * sc.r / W, pa,
                           sc.pressure(dp_dh) * sc.r, gc, GP, one_r)
 
@@ -266,10 +264,8 @@ class CollocationTerms:
         except ValueError:
             return None
         co = rec.reuse(af.alpha, af.mach, h)
-        W = sc.W
         self._prefetched = (t_si, Rx_nd, Vx_nd, Px_nd,
-                            (af.A[n:] / W, (af.N[n:] / W)[:, None] * af.one_n[n:],
-                             sc.pressure(atm.p[n:])))
+                            self._force_fields(af.A[n:], af.N[n:], af.one_n[n:], atm.p[n:]))
         return (type(af)(*(x[:n] for x in af)), h[:n], type(atm)(*(x[:n] for x in atm)),
                 type(co)(*(x[:n] for x in co)))
 
@@ -289,9 +285,13 @@ class CollocationTerms:
         r = np.linalg.norm(R, axis=1)
         b = P_nd / np.linalg.norm(P_nd, axis=1, keepdims=True)
         af = aero_forces(R, V, b, t_si, veh, self.aero, self.wind)
-        W = sc.W
-        return (af.A / W, (af.N / W)[:, None] * af.one_n,
-                sc.pressure(us76(r - veh.r_e).p))
+        return self._force_fields(af.A, af.N, af.one_n, us76(r - veh.r_e).p)
+
+    def _force_fields(self, A, N, one_n, p):
+        """(A, N 1_n, p_a) nondimensional from the SI axial and normal forces [N], the
+        normal direction and the ambient pressure [Pa] (:meth:`forces`' result)."""
+        W = self.sc.W
+        return A / W, (N / W)[:, None] * one_n, self.sc.pressure(p)
 
     def _wind_jac(self, R, t_si, h=1.0):
         """dV_w/dR (n,3,3) by central differences of the wind model (J[n, i, j] = dVw_i/dR_j)."""

@@ -399,6 +399,8 @@ class GuidanceScheduler:
     def _model_now(self) -> tuple[Any, float, float, float]:
         """The vehicle of the next solve (engine-scaled by k and j), its k, its mass-flow
         factor j and its C_N scale (1.0 each: nominal)."""
+        if self._solver_factory is None:
+            return self.vehicle, 1.0, 1.0, 1.0
         cfg = self.config
         e, a = self.engine_estimate, self.aero_estimate
         k = j = 1.0
@@ -409,14 +411,18 @@ class GuidanceScheduler:
             j = e.mass_flow_factor
         s = 1.0
         if (a is not None and a.available and abs(a.s_n - 1.0) >= cfg.aero_min_deviation
-                and getattr(self._solver_factory, "accepts_model_options", False)):
+                and self._factory_takes_options):
             s = a.s_n           # (a factory without the keywords builds nominal-aero solvers)
-        if self._solver_factory is None:
-            return self.vehicle, 1.0, 1.0, 1.0
         scaled = k != 1.0 or j != 1.0
         return (scaled_vehicle(self.vehicle, k, j) if scaled else self.vehicle), k, j, s
 
-    def _solver_for(self, veh, k: float, s: float, nodes: int | None = None) -> Callable:
+    @property
+    def _factory_takes_options(self) -> bool:
+        """The solver factory takes cn_scale=, nodes=, retry= (:func:`_factory`)."""
+        return bool(getattr(self._solver_factory, "accepts_model_options", False))
+
+    def _solver_for(self, veh, s: float, nodes: int | None = None) -> Callable:
+        """The solver for vehicle ``veh`` and C_N scale ``s``; ``nodes``: the retry's."""
         if nodes is not None:
             return self._solver_factory(veh, cn_scale=s, nodes=nodes, retry=True)
         if veh is self.vehicle and s == 1.0:
@@ -449,15 +455,13 @@ class GuidanceScheduler:
         self.solve_engine_k[self._next_id] = k
         self.solve_mass_flow_factor[self._next_id] = j
         self.solve_cn_scale[self._next_id] = s
-        rec = self._attempt(lambda: self._solver_for(veh, k, s), t0_ns, R0, V0, m0, rl10_on,
-                            warm)
+        rec = self._attempt(lambda: self._solver_for(veh, s), t0_ns, R0, V0, m0, rl10_on, warm)
         cfg = self.config
-        if (not rec.success and cfg.retry_failed_solve and self._solver_factory is not None
-                and getattr(self._solver_factory, "accepts_model_options", False)):
+        if not rec.success and cfg.retry_failed_solve and self._factory_takes_options:
             # one retry, cold, on the next node count (see the module docstring; above the
             # core's node range the problem refuses it inside _attempt: a failed retry)
             n = cfg.nodes + 1
-            again = self._attempt(lambda: self._solver_for(veh, k, s, nodes=n), t0_ns, R0, V0,
+            again = self._attempt(lambda: self._solver_for(veh, s, nodes=n), t0_ns, R0, V0,
                                   m0, rl10_on, None)
             self.solve_retries[self._next_id] = n
             rec = dataclasses.replace(
