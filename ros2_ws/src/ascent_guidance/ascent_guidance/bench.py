@@ -10,6 +10,12 @@ Prints one JSON object (and writes it to FILE with --out):
                         convergence, every re-solve repeated for the statistics
   hg_warm_inner_only_ms_median / _p99   the same with ``warm_inner_only`` (paper Sec. IV.B:
                         no outer loop; Newton on [lambda_0, t_co], collocation terms lagged)
+  hg_warm_split_ms      where a full warm re-solve spends its time: mean ms per re-solve
+                        in the core's parts (:func:`warm_split`: the inner Newton with its
+                        propagations and Jacobians, the collocation terms with the nodal
+                        aero/atmosphere models, node placement, ...; timers around the
+                        parts add about 1 us per call), outer iterations per re-solve and
+                        ms_per_outer_iteration
   nodes_scaling         {nodes: cold launch solve ms} for 10, 20, 33, 66, 100 nodes
   nodes_scaling_newton_step_us  {nodes: one residual + analytic Jacobian, microseconds}
   ipopt_ms              {vacuum, atmosphere}: cold direct-collocation solve (casadi IPOPT,
@@ -124,6 +130,7 @@ def core_timings(rep: int, max_pairs: int | None) -> dict:
         out[key + "_ms_p99"] = float(np.percentile(times, 99))
         out[key + "_outer_iterations_median"] = float(np.median(outers))
         out[key + "_success"] = f"{ok}/{len(pairs)}"
+    out["hg_warm_split_ms"] = warm_split(pairs)
 
     scal, step = {}, {}
     sc = Scales.from_vehicle(veh)
@@ -144,6 +151,70 @@ def core_timings(rep: int, max_pairs: int | None) -> dict:
         step[str(n)] = _median_ms(lambda: [one() for _ in range(20)], rep)[0] / 20 * 1e3
     out["nodes_scaling"] = scal
     out["nodes_scaling_newton_step_us"] = step
+    return out
+
+
+# the parts of a solve timed by warm_split: (label, owner, attribute, parent label); the
+# owner is the module or class the caller looks the name up in (outer imports newton,
+# propagate, ... by name)
+SPLIT_PARTS = (
+    ("inner_newton", "outer", "newton", None),
+    ("propagate", "outer", "propagate", "inner_newton"),
+    ("jacobian", "outer", "jacobian", "inner_newton"),
+    ("collocation_terms", "CollocationTerms", "raw_terms", None),
+    ("aero_atmosphere_models", "CollocationTerms", "nodal", "collocation_terms"),
+    ("node_placement", "outer", "_node_shift", None),
+    ("segments", "outer", "build_segments", None),
+    ("anderson", "outer", "_anderson", None),
+    ("mass_costate", "outer", "lambda_m_nodes", None),
+)
+
+
+def warm_split(pairs) -> dict:
+    """Mean time per full warm re-solve of ``pairs`` [(problem, warm start)] in the parts of
+    SPLIT_PARTS (each part's time includes its sub-parts; ``other``: the rest of the solve,
+    the outer loop's own work and set-up), plus the outer iterations per re-solve and the
+    time per outer iteration. The parts are wrapped in timers for the measurement only and
+    restored afterwards; the first pass is a warm-up."""
+    from ascent_guidance.core import outer, solve
+    from ascent_guidance.core.atmospheric import CollocationTerms
+    owners = {"outer": outer, "CollocationTerms": CollocationTerms}
+    acc = dict.fromkeys([p[0] for p in SPLIT_PARTS], 0.0)
+    saved = []
+
+    def timed(label, fn):
+        def wrapper(*a, **k):
+            t = CLOCK()
+            try:
+                return fn(*a, **k)
+            finally:
+                acc[label] += CLOCK() - t
+        return wrapper
+
+    try:
+        for label, owner, name, _ in SPLIT_PARTS:
+            obj = owners[owner]
+            fn = obj.__dict__[name]
+            saved.append((obj, name, fn))
+            setattr(obj, name, timed(label, fn))
+        for p, ws in pairs:
+            solve(p, warm_start=ws)
+        acc = dict.fromkeys(acc, 0.0)
+        total = outers = 0.0
+        for p, ws in pairs:
+            t = CLOCK()
+            r = solve(p, warm_start=ws)
+            total += CLOCK() - t
+            outers += r.outer_iterations
+    finally:
+        for obj, name, fn in saved:
+            setattr(obj, name, fn)
+    n = max(len(pairs), 1)
+    top = sum(acc[p[0]] for p in SPLIT_PARTS if p[3] is None)
+    out = {k: v / n * 1e3 for k, v in acc.items()}
+    out.update(other=(total - top) / n * 1e3, total=total / n * 1e3,
+               outer_iterations=outers / n,
+               ms_per_outer_iteration=total * 1e3 / max(outers, 1.0))
     return out
 
 
