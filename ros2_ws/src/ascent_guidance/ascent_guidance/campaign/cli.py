@@ -1,7 +1,7 @@
 """``scripts/campaign``: a dispersion (Monte Carlo) campaign of offline closed-loop flights.
 
-    scripts/campaign --runs N [--workers W | --scheduler tcp://HOST:PORT] [--seed S]
-                     [--out DIR] [--case 1..6] [--nodes 4..200] [--dispersions FILE.json]
+    scripts/campaign --runs N [--workers W | --scheduler tcp://HOST:PORT [--worker-wait S]]
+                     [--seed S] [--out DIR] [--case 1..6] [--nodes 4..200] [--dispersions FILE.json]
                      [--disable GROUP[,GROUP]] [--nav-filter kalman|none] [--retry-failed]
                      [--no-progress] [--no-plots]
 
@@ -9,8 +9,10 @@ Writes DIR (default ``runs/campaign-case<C>-seed<S>``): manifest.json, runs.json
 per run, streamed), campaign.json (dispersion table, rates, percentiles, Table 2 comparison,
 sensitivity of the errors to each dispersion, throughput of every invocation) and plots/.
 A rerun with the same DIR skips the runs already recorded.
+Before the first run every worker must import the flight code of this checkout (same code
+fingerprint), else nothing is flown (exit 2, the error names a worker).
 Exit status: 0 campaign complete (failed runs are results, see campaign.json), 1 interrupted
-or the cluster could not run it, 2 bad arguments (one line on stderr).
+or the cluster could not run it, 2 bad arguments or unfit workers (one line on stderr).
 """
 from __future__ import annotations
 
@@ -40,7 +42,7 @@ def _ranged(name, lo, hi):
 
 def parser() -> argparse.ArgumentParser:
     from .dispersion import GROUPS, SEED_MAX
-    from .driver import MAX_RUNS, MAX_WORKERS
+    from .driver import MAX_RUNS, MAX_WORKER_WAIT_S, MAX_WORKERS, WORKER_WAIT_S
     ap = _Parser(prog=PROG, description="Dispersion campaign of offline closed-loop HG "
                  "flights on Dask (see ascent_guidance.campaign).")
     ap.add_argument("--runs", type=_ranged("--runs", 1, MAX_RUNS), required=True,
@@ -49,6 +51,10 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--workers", type=_ranged("--workers", 1, MAX_WORKERS),
                    help="LocalCluster worker processes (default: CPU count)")
     g.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
+    ap.add_argument("--worker-wait", type=_ranged("--worker-wait", 0, int(MAX_WORKER_WAIT_S)),
+                    default=int(WORKER_WAIT_S), metavar="S",
+                    help=f"--scheduler: seconds to wait for a first worker (default "
+                         f"{WORKER_WAIT_S:g})")
     ap.add_argument("--seed", type=_ranged("--seed", 0, SEED_MAX), default=0)
     ap.add_argument("--out", help="result directory (default runs/campaign-case<C>-seed<S>)")
     ap.add_argument("--case", type=_ranged("--case", 1, 6), default=1,
@@ -89,7 +95,7 @@ def main(argv=None) -> int:
                              out=a.out or f"runs/campaign-case{a.case}-seed{a.seed}",
                              workers=a.workers, scheduler=a.scheduler,
                              retry_failed=a.retry_failed, progress=not a.no_progress,
-                             plots=not a.no_plots)
+                             plots=not a.no_plots, worker_wait_s=float(a.worker_wait))
         res = run_campaign(cfg)
     except CampaignError as exc:
         print(f"{PROG}: error: {str(exc).splitlines()[0]}", file=sys.stderr)

@@ -5,10 +5,15 @@ streamed to the :class:`~.store.ResultStore` as they finish, then the summary.
   dashboard_address=None, host="127.0.0.1")`` (loopback only, no dashboard; the scheduler's
   plain HTTP health/metrics endpoint still listens, on 127.0.0.1), or an existing scheduler
   by address (``tcp://HOST:PORT``, HOST a name, an IPv4 address or [IPv6]; its workers,
-  on any machine, must be able to import ``ascent_guidance`` and ``vehicle_sim`` of the same
-  code version: each record carries the worker's code fingerprint, and campaign.json reports
-  a campaign flown by mixed versions). Dask moves pickles: connect only to a cluster you
-  trust.
+  on any machine, must import ``ascent_guidance`` and ``vehicle_sim`` of the same code as
+  this checkout). Dask moves pickles: connect only to a cluster you trust.
+* Workers checked before the first run (:func:`check_workers`): an existing scheduler gets
+  ``worker_wait_s`` (default WORKER_WAIT_S) for a first worker to join; every worker must
+  import the flight code and have this checkout's code fingerprint
+  (:func:`.flight.code_fingerprint`), otherwise nothing is flown and the error names a
+  worker (so the runs of (seed, run_id) stay those of one code version). A worker that
+  joins later is not checked: each record carries its worker's fingerprint, and
+  campaign.json reports a campaign flown by mixed versions.
 * Each run is a pure function of (seed, run_id, case, nodes, dispersion model)
   (:func:`.flight.run_one`), so the records do not depend on the worker count or the order
   in which runs finish. A run that raises, or whose worker dies, is recorded as failed.
@@ -29,14 +34,17 @@ from dataclasses import dataclass, field
 
 from .dispersion import SEED_MAX, DispersionModel
 from .errors import CampaignError
-from .flight import RunSpec, failed_record, run_one
+from .flight import RunSpec, code_fingerprint, failed_record, run_one
 from .store import ResultStore
 from .summary import summarize, write_plots
 
-__all__ = ["CampaignConfig", "CampaignResult", "run_campaign", "MAX_RUNS", "MAX_WORKERS"]
+__all__ = ["CampaignConfig", "CampaignResult", "run_campaign", "check_workers", "MAX_RUNS",
+           "MAX_WORKERS", "WORKER_WAIT_S", "MAX_WORKER_WAIT_S"]
 
 MAX_RUNS = 1_000_000
 MAX_WORKERS = 256
+WORKER_WAIT_S = 60.0     # an existing scheduler: time for a first worker to join
+MAX_WORKER_WAIT_S = 86400.0
 _ADDR = re.compile(r"^tcp://([A-Za-z0-9.\-]+|\[[0-9A-Fa-f:]+\]):(\d{1,5})$")
 
 
@@ -60,6 +68,7 @@ class CampaignConfig:
     retry_failed: bool = False
     progress: bool = True
     plots: bool = True
+    worker_wait_s: float = WORKER_WAIT_S   # existing scheduler: wait for a first worker
 
     def __post_init__(self) -> None:
         _int("runs", self.runs, 1, MAX_RUNS)
@@ -77,6 +86,10 @@ class CampaignConfig:
                                     "(PORT in [1, 65535])")
         if not isinstance(self.model, DispersionModel):
             raise CampaignError("model: expected a DispersionModel")
+        w = self.worker_wait_s
+        if (isinstance(w, bool) or not isinstance(w, (int, float))
+                or not 0.0 <= w <= MAX_WORKER_WAIT_S):
+            raise CampaignError(f"worker_wait_s: {w!r} out of range [0, {MAX_WORKER_WAIT_S:g}]")
 
     def manifest(self) -> dict:
         return {"case": self.case, "nodes": self.nodes, "seed": self.seed,
@@ -121,12 +134,48 @@ def _cluster(cfg: CampaignConfig):
     return Client(cluster), cluster
 
 
-def _warm() -> bool:
-    """Import the flight code on a worker (part of the start-up, not of the throughput)."""
+def _worker_code() -> str:
+    """On a worker: import the flight code (part of the start-up, not of the throughput)
+    and return its code fingerprint."""
     import ascent_guidance.core  # noqa: F401
     import ascent_guidance.runner  # noqa: F401
     import vehicle_sim.simulator  # noqa: F401
-    return True
+    return code_fingerprint()
+
+
+def check_workers(versions: dict, local: str) -> str | None:
+    """The error for ``versions`` {worker address: code fingerprint, or the exception its
+    import raised} against this checkout's fingerprint ``local``; None if all match."""
+    if not versions:
+        return "workers: the cluster has no workers"
+    bad = {a: v for a, v in versions.items() if v != local}
+    if not bad:
+        return None
+    addr = sorted(bad)[0]
+    v = bad[addr]
+    more = f" (and {len(bad) - 1} more of {len(versions)} workers)" if len(bad) > 1 else ""
+    if isinstance(v, BaseException):
+        first = str(v).splitlines()[0] if str(v) else ""
+        # dask re-raises a worker's error it cannot unpickle as Exception(repr(error))
+        detail = first if type(v) is Exception else f"{type(v).__name__}: {first}"
+        return f"workers: {addr}{more} cannot import the flight code ({detail})"
+    return (f"workers: {addr}{more} flies code {v}, this checkout is {local}: start the "
+            "workers from the same commit")
+
+
+def _checked_workers(client, cfg: CampaignConfig) -> int:
+    """Number of workers, after :func:`check_workers` (raises CampaignError)."""
+    if cfg.scheduler is not None:
+        try:
+            client.wait_for_workers(1, timeout=cfg.worker_wait_s)
+        except TimeoutError:
+            raise CampaignError(f"workers: none joined {cfg.scheduler} within "
+                                f"{cfg.worker_wait_s:g} s (--worker-wait)") from None
+    versions = client.run(_worker_code, on_error="return")
+    msg = check_workers(versions, code_fingerprint())
+    if msg is not None:
+        raise CampaignError(msg)
+    return len(versions)
 
 
 def run_campaign(cfg: CampaignConfig) -> CampaignResult:
@@ -151,11 +200,7 @@ def run_campaign(cfg: CampaignConfig) -> CampaignResult:
             from tqdm import tqdm
             client, cluster = _cluster(cfg)
             try:
-                n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
-                try:
-                    client.run(_warm)
-                except Exception:  # noqa: BLE001 - an import error shows up in every run
-                    pass
+                n_workers = _checked_workers(client, cfg)
                 t_sub = time.perf_counter()
                 specs = [RunSpec(cfg.seed, i, cfg.case, cfg.nodes, cfg.model) for i in todo]
                 token = uuid.uuid4().hex[:12]   # unique keys on a shared scheduler

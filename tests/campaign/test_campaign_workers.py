@@ -1,0 +1,132 @@
+"""scripts/campaign on an existing scheduler refuses unfit workers before any flight: none
+joined, a worker that flies other code (a copy of ascent_guidance with one changed file),
+a worker that cannot import the flight code. Real `dask worker` processes; nothing is
+recorded."""
+import logging
+import os
+import shutil
+import subprocess
+import sys
+import warnings
+
+import pytest
+
+import ascent_guidance
+from ascent_guidance.campaign.driver import CampaignConfig, check_workers
+from ascent_guidance.campaign.errors import CampaignError
+from ascent_guidance.campaign.flight import code_fingerprint
+
+CAMPAIGN = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
+                        "campaign")
+
+
+def test_check_workers_names_the_unfit_worker():
+    assert check_workers({"tcp://a:1": "abc", "tcp://b:2": "abc"}, "abc") is None
+    assert check_workers({}, "abc") == "workers: the cluster has no workers"
+    msg = check_workers({"tcp://a:1": "abc", "tcp://b:2": "def", "tcp://c:3": "xyz"}, "abc")
+    assert msg == ("workers: tcp://b:2 (and 1 more of 3 workers) flies code def, this "
+                   "checkout is abc: start the workers from the same commit")
+    msg = check_workers({"tcp://a:1": ModuleNotFoundError("No module named 'vehicle_sim'")},
+                        "abc")
+    assert msg == ("workers: tcp://a:1 cannot import the flight code (ModuleNotFoundError: "
+                   "No module named 'vehicle_sim')")
+
+
+@pytest.mark.parametrize("wait", [-1, 86401, True, "60"])
+def test_worker_wait_out_of_range_is_refused(wait, tmp_path):
+    with pytest.raises(CampaignError, match=r"worker_wait_s: .* out of range \[0, 86400\]"):
+        CampaignConfig(runs=1, out=str(tmp_path), scheduler="tcp://127.0.0.1:8786",
+                       worker_wait_s=wait)
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    from distributed import LocalCluster
+    with warnings.catch_warnings():     # the HTTP endpoint moves off a busy 8787: no news
+        warnings.filterwarnings("ignore", message="Port 8787 is already in use")
+        c = LocalCluster(n_workers=0, dashboard_address=None, host="127.0.0.1",
+                         silence_logs=logging.CRITICAL)
+    try:
+        yield c.scheduler_address
+    finally:
+        c.close()
+
+
+def campaign(addr, out, *extra):
+    p = subprocess.run([CAMPAIGN, "--no-progress", "--runs", "2", "--scheduler", addr,
+                        "--out", out, *extra], capture_output=True, text=True, timeout=240)
+    return p.returncode, p.stdout, p.stderr
+
+
+def nothing_recorded(out):
+    runs = os.path.join(out, "runs.jsonl")
+    return not os.path.exists(runs) or os.path.getsize(runs) == 0
+
+
+@pytest.fixture
+def worker(scheduler):
+    """start(pythonpath) -> a `dask worker` process joined to ``scheduler``."""
+    from distributed import Client
+    procs = []
+
+    def start(pythonpath):
+        env = dict(os.environ, PYTHONPATH=pythonpath)
+        p = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", scheduler,
+                              "--nthreads", "1", "--no-nanny", "--no-dashboard"], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        procs.append(p)
+        with Client(scheduler, timeout="10s") as c:
+            c.wait_for_workers(1, timeout=60)
+        return p
+
+    yield start
+    for p in procs:
+        p.terminate()
+        p.wait(timeout=30)
+    with Client(scheduler, timeout="10s") as c:     # the next test starts with none
+        c.retire_workers(list(c.scheduler_info(n_workers=-1)["workers"]))
+
+
+@pytest.mark.slow
+def test_no_worker_joined(scheduler, tmp_path):
+    out = str(tmp_path / "c")
+    rc, so, se = campaign(scheduler, out, "--worker-wait", "1")
+    assert rc == 2 and so == "", se
+    assert se.strip() == (f"campaign: error: workers: none joined {scheduler} within 1 s "
+                          "(--worker-wait)")
+    assert nothing_recorded(out)
+
+
+@pytest.mark.slow
+def test_worker_with_other_code_is_refused(scheduler, worker, tmp_path):
+    # the same package with one changed file, first on the worker's path
+    copy = tmp_path / "pkgs"
+    shutil.copytree(os.path.dirname(ascent_guidance.__file__), copy / "ascent_guidance",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    with open(copy / "ascent_guidance" / "runner.py", "a", encoding="utf-8") as fh:
+        fh.write("\n# another version\n")
+    worker(f"{copy}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    out = str(tmp_path / "c")
+    rc, so, se = campaign(scheduler, out)
+    assert rc == 2 and so == "", se
+    err = se.strip().splitlines()
+    assert len(err) == 1, se
+    local = code_fingerprint()
+    assert err[0].startswith("campaign: error: workers: tcp://127.0.0.1:"), se
+    assert " flies code " in err[0] and err[0].endswith(
+        f", this checkout is {local}: start the workers from the same commit"), se
+    theirs = err[0].split(" flies code ")[1].split(",")[0]
+    assert len(theirs) == 12 and theirs != local
+    assert nothing_recorded(out)
+
+
+@pytest.mark.slow
+def test_worker_without_the_flight_code_is_refused(scheduler, worker, tmp_path):
+    worker("")                 # neither ascent_guidance nor vehicle_sim importable
+    out = str(tmp_path / "c")
+    rc, so, se = campaign(scheduler, out)
+    assert rc == 2 and so == "", se
+    err = se.strip().splitlines()
+    assert len(err) == 1, se
+    assert "cannot import the flight code" in err[0] and "ascent_guidance" in err[0], se
+    assert nothing_recorded(out)
