@@ -1,7 +1,9 @@
-"""scripts/campaign on an existing scheduler refuses unfit workers before any flight: none
-joined, a worker that flies other code (a copy of ascent_guidance with one changed file),
-a worker that cannot import the flight code. Real `dask worker` processes; nothing is
-recorded."""
+"""scripts/campaign keeps a campaign to one code version: on an existing scheduler it refuses
+unfit workers before any flight (none joined, a worker that flies other code: a copy of
+ascent_guidance with one changed file, a worker that cannot import the flight code; real
+`dask worker` processes, nothing recorded), and a rerun onto records of other code is
+refused unless --allow-mixed-code."""
+import json
 import logging
 import os
 import shutil
@@ -130,3 +132,38 @@ def test_worker_without_the_flight_code_is_refused(scheduler, worker, tmp_path):
     assert len(err) == 1, se
     assert "cannot import the flight code" in err[0] and "ascent_guidance" in err[0], se
     assert nothing_recorded(out)
+
+
+@pytest.mark.slow
+def test_rerun_onto_records_of_other_code_is_refused(tmp_path):
+    """A directory whose records were flown by other code (here: the record's fingerprint
+    rewritten) is not silently extended; --allow-mixed-code extends it and campaign.json
+    counts both versions."""
+    out = str(tmp_path / "c")
+    base = [CAMPAIGN, "--no-progress", "--no-plots", "--workers", "1", "--out", out]
+    p = subprocess.run(base + ["--runs", "1"], capture_output=True, text=True, timeout=240)
+    assert p.returncode == 0, p.stderr
+    runs = os.path.join(out, "runs.jsonl")
+    with open(runs, encoding="utf-8") as fh:
+        rec = json.loads(fh.read())
+    local = code_fingerprint()
+    assert rec["code"] == local
+    rec["code"] = "0123456789ab"
+    with open(runs, "w", encoding="utf-8") as fh:
+        fh.write(json.dumps(rec, sort_keys=True) + "\n")
+    p = subprocess.run(base + ["--runs", "2"], capture_output=True, text=True, timeout=240)
+    assert p.returncode == 2 and p.stdout == "", p.stderr
+    assert p.stderr.strip() == (
+        f"campaign: error: out: {runs} holds 1 records of other code (1 of 0123456789ab), "
+        f"this checkout is {local}: use another --out, or --allow-mixed-code to add to them")
+    with open(runs, encoding="utf-8") as fh:
+        assert [json.loads(x) for x in fh.read().splitlines()] == [rec]    # nothing lost
+    # the records alone (no new run) are summarised as before
+    p = subprocess.run(base + ["--runs", "1"], capture_output=True, text=True, timeout=240)
+    assert p.returncode == 0 and "1 runs: 0 flown, 1 skipped" in p.stdout, p.stderr
+    p = subprocess.run(base + ["--runs", "2", "--allow-mixed-code"], capture_output=True,
+                       text=True, timeout=240)
+    assert p.returncode == 0 and "2 runs: 1 flown, 1 skipped, 0 failed" in p.stdout, p.stderr
+    assert "mixes records of 2 code versions" in p.stderr
+    with open(os.path.join(out, "campaign.json"), encoding="utf-8") as fh:
+        assert json.load(fh)["code_versions"] == {"0123456789ab": 1, local: 1}

@@ -3,12 +3,13 @@
     scripts/campaign --runs N [--workers W | --scheduler tcp://HOST:PORT [--worker-wait S]]
                      [--seed S] [--out DIR] [--case 1..6] [--nodes 4..200] [--dispersions FILE.json]
                      [--disable GROUP[,GROUP]] [--nav-filter kalman|none] [--retry-failed]
-                     [--no-progress] [--no-plots]
+                     [--allow-mixed-code] [--no-progress] [--no-plots]
 
 Writes DIR (default ``runs/campaign-case<C>-seed<S>``): manifest.json, runs.jsonl (one line
 per run, streamed), campaign.json (dispersion table, rates, percentiles, Table 2 comparison,
 sensitivity of the errors to each dispersion, throughput of every invocation) and plots/.
-A rerun with the same DIR skips the runs already recorded.
+A rerun with the same DIR skips the runs already recorded (and is refused if they were
+flown by other code, unless --allow-mixed-code).
 Before the first run every worker must import the flight code of this checkout (same code
 fingerprint), else nothing is flown (exit 2, the error names a worker).
 Exit status: 0 campaign complete (failed runs are results, see campaign.json), 1 interrupted
@@ -70,6 +71,8 @@ def parser() -> argparse.ArgumentParser:
                     help="navigation: the Kalman filter blending the noisy fixes with the "
                          "accelerometer (default), or the noisy fixes themselves")
     ap.add_argument("--retry-failed", action="store_true", help="re-fly runs recorded as failed")
+    ap.add_argument("--allow-mixed-code", action="store_true",
+                    help="add runs to a directory whose records were flown by other code")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--no-plots", action="store_true", help="no plots/")
     return ap
@@ -95,7 +98,8 @@ def main(argv=None) -> int:
                              out=a.out or f"runs/campaign-case{a.case}-seed{a.seed}",
                              workers=a.workers, scheduler=a.scheduler,
                              retry_failed=a.retry_failed, progress=not a.no_progress,
-                             plots=not a.no_plots, worker_wait_s=float(a.worker_wait))
+                             plots=not a.no_plots, worker_wait_s=float(a.worker_wait),
+                             allow_mixed_code=a.allow_mixed_code)
         res = run_campaign(cfg)
     except CampaignError as exc:
         print(f"{PROG}: error: {str(exc).splitlines()[0]}", file=sys.stderr)

@@ -14,6 +14,9 @@ streamed to the :class:`~.store.ResultStore` as they finish, then the summary.
   worker (so the runs of (seed, run_id) stay those of one code version). A worker that
   joins later is not checked: each record carries its worker's fingerprint, and
   campaign.json reports a campaign flown by mixed versions.
+* A rerun that would add runs of this checkout's code to records of other code in the same
+  directory is refused before the cluster starts (``allow_mixed_code``, ``--allow-mixed-code``:
+  add them anyway; campaign.json's code_versions then counts the records of each).
 * Each run is a pure function of (seed, run_id, case, nodes, dispersion model)
   (:func:`.flight.run_one`), so the records do not depend on the worker count or the order
   in which runs finish. A run that raises, or whose worker dies, is recorded as failed.
@@ -69,6 +72,7 @@ class CampaignConfig:
     progress: bool = True
     plots: bool = True
     worker_wait_s: float = WORKER_WAIT_S   # existing scheduler: wait for a first worker
+    allow_mixed_code: bool = False      # add runs to records of another code version
 
     def __post_init__(self) -> None:
         _int("runs", self.runs, 1, MAX_RUNS)
@@ -178,6 +182,24 @@ def _checked_workers(client, cfg: CampaignConfig) -> int:
     return len(versions)
 
 
+def _check_recorded_code(done: dict, store: ResultStore) -> None:
+    """Refuse (CampaignError, the store closed) to add runs of this checkout's code to
+    ``done`` records of other code."""
+    local = code_fingerprint()
+    other: dict = {}
+    for r in done.values():
+        c = r.get("code")
+        if c is not None and c != local:
+            other[c] = other.get(c, 0) + 1
+    if other:
+        store.close()
+        c, n = max(other.items(), key=lambda kv: kv[1])
+        raise CampaignError(
+            f"out: {store.runs_path} holds {sum(other.values())} records of other code "
+            f"({n} of {c}), this checkout is {local}: use another --out, or "
+            "--allow-mixed-code to add to them")
+
+
 def run_campaign(cfg: CampaignConfig) -> CampaignResult:
     """Run (or resume) the campaign ``cfg`` (see the module docstring); a progress bar on
     stderr unless ``cfg.progress`` is false."""
@@ -189,6 +211,8 @@ def run_campaign(cfg: CampaignConfig) -> CampaignResult:
         finished = set(done)
     todo = [i for i in range(cfg.runs) if i not in finished]
     n_skipped = cfg.runs - len(todo)
+    if todo and not cfg.allow_mixed_code:
+        _check_recorded_code(done, store)
     flown = 0
     status = "complete"
     t_start = t_sub = time.perf_counter()
