@@ -41,6 +41,11 @@ def test_worker_wait_out_of_range_is_refused(wait, tmp_path):
                        worker_wait_s=wait)
 
 
+def test_allow_mixed_code_must_be_a_bool(tmp_path):
+    with pytest.raises(CampaignError, match="allow_mixed_code: 'yes' is not true/false"):
+        CampaignConfig(runs=1, out=str(tmp_path), allow_mixed_code="yes")
+
+
 @pytest.fixture(scope="module")
 def scheduler():
     from distributed import LocalCluster

@@ -90,6 +90,8 @@ class CampaignConfig:
                                     "(PORT in [1, 65535])")
         if not isinstance(self.model, DispersionModel):
             raise CampaignError("model: expected a DispersionModel")
+        if not isinstance(self.allow_mixed_code, bool):
+            raise CampaignError(f"allow_mixed_code: {self.allow_mixed_code!r} is not true/false")
         w = self.worker_wait_s
         if (isinstance(w, bool) or not isinstance(w, (int, float))
                 or not 0.0 <= w <= MAX_WORKER_WAIT_S):
