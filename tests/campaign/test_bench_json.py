@@ -39,17 +39,19 @@ def test_tiny_bench_writes_every_key(tmp_path, ros_env):
     for k in ("ipopt_ms", "speedup_vs_ipopt"):
         assert set(out[k]) == {"vacuum", "atmosphere"} and all(map(_pos, out[k].values()))
     assert set(out["campaign_runs_per_s"]) == {"1", "2"}
-    # the warm re-solve split: every part timed, a part's sub-parts inside it, the
-    # top-level parts inside the total
-    sp = out["hg_warm_split_ms"]
-    assert all(sp[p[0]] >= 0.0 for p in SPLIT_PARTS) and sp["other"] >= 0.0
-    for label, _, _, parent in SPLIT_PARTS:
-        if parent is not None:
-            assert sp[label] <= sp[parent], (label, sp)
-    top = sum(sp[p[0]] for p in SPLIT_PARTS if p[3] is None)
-    assert top + sp["other"] == pytest.approx(sp["total"])
-    assert sp["ms_per_outer_iteration"] * sp["outer_iterations"] == pytest.approx(sp["total"])
     assert all(map(_pos, out["campaign_runs_per_s"].values()))
+    # the warm re-solve and cold solve splits: every part timed, a part's sub-parts inside
+    # it, the top-level parts inside the total
+    for key in ("hg_warm_split_ms", "hg_cold_split_ms"):
+        sp = out[key]
+        assert all(sp[p[0]] >= 0.0 for p in SPLIT_PARTS) and sp["other"] >= 0.0
+        for label, _, _, parent in SPLIT_PARTS:
+            if parent is not None:
+                assert sp[label] <= sp[parent], (label, sp)
+        top = sum(sp[p[0]] for p in SPLIT_PARTS if p[3] is None)
+        assert top + sp["other"] == pytest.approx(sp["total"])
+        assert sp["ms_per_outer_iteration"] * sp["outer_iterations"] == pytest.approx(
+            sp["total"])
 
 
 @pytest.mark.parametrize("args,word", [(["--campaign-runs", "0"], "--campaign-runs"),

@@ -11,11 +11,12 @@ Prints one JSON object (and writes it to FILE with --out):
   hg_warm_inner_only_ms_median / _p99   the same with ``warm_inner_only`` (paper Sec. IV.B:
                         no outer loop; Newton on [lambda_0, t_co], collocation terms lagged)
   hg_warm_split_ms      where a full warm re-solve spends its time: mean ms per re-solve
-                        in the core's parts (:func:`warm_split`: the inner Newton with its
+                        in the core's parts (:func:`solve_split`: the inner Newton with its
                         propagations and Jacobians, the collocation terms with the nodal
                         aero/atmosphere models, node placement, ...; timers around the
                         parts add about 1 us per call), outer iterations per re-solve and
                         ms_per_outer_iteration
+  hg_cold_split_ms      the same for the cold launch solve
   nodes_scaling         {nodes: cold launch solve ms} for 10, 20, 33, 66, 100 nodes
   nodes_scaling_newton_step_us  {nodes: one residual + analytic Jacobian, microseconds}
   ipopt_ms              {vacuum, atmosphere}: cold direct-collocation solve (casadi IPOPT,
@@ -130,7 +131,8 @@ def core_timings(rep: int, max_pairs: int | None) -> dict:
         out[key + "_ms_p99"] = float(np.percentile(times, 99))
         out[key + "_outer_iterations_median"] = float(np.median(outers))
         out[key + "_success"] = f"{ok}/{len(pairs)}"
-    out["hg_warm_split_ms"] = warm_split(pairs)
+    out["hg_warm_split_ms"] = solve_split(pairs)
+    out["hg_cold_split_ms"] = solve_split([(launch, None)] * rep)
 
     scal, step = {}, {}
     sc = Scales.from_vehicle(veh)
@@ -154,7 +156,7 @@ def core_timings(rep: int, max_pairs: int | None) -> dict:
     return out
 
 
-# the parts of a solve timed by warm_split: (label, owner, attribute, parent label); the
+# the parts of a solve timed by solve_split: (label, owner, attribute, parent label); the
 # owner is the module or class the caller looks the name up in (outer imports newton,
 # propagate, ... by name)
 SPLIT_PARTS = (
@@ -170,8 +172,8 @@ SPLIT_PARTS = (
 )
 
 
-def warm_split(pairs) -> dict:
-    """Mean time per full warm re-solve of ``pairs`` [(problem, warm start)] in the parts of
+def solve_split(pairs) -> dict:
+    """Mean time per solve of ``pairs`` [(problem, warm start or None)] in the parts of
     SPLIT_PARTS (each part's time includes its sub-parts; ``other``: the rest of the solve,
     the outer loop's own work and set-up), plus the outer iterations per re-solve and the
     time per outer iteration. The parts are wrapped in timers for the measurement only and
