@@ -9,6 +9,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 import warnings
 
 import pytest
@@ -32,11 +33,14 @@ def test_check_workers_names_the_unfit_worker():
                         "abc")
     assert msg == ("workers: tcp://a:1 cannot import the flight code (ModuleNotFoundError: "
                    "No module named 'vehicle_sim')")
+    msg = check_workers({"tcp://a:1": ConnectionResetError("gone")}, "abc")
+    assert msg == "workers: tcp://a:1 did not answer the code check (ConnectionResetError: gone)"
 
 
-@pytest.mark.parametrize("wait", [-1, 86401, True, "60"])
+@pytest.mark.parametrize("wait", [0, 0.5, -1, 86401, True, "60"])
 def test_worker_wait_out_of_range_is_refused(wait, tmp_path):
-    with pytest.raises(CampaignError, match=r"worker_wait_s: .* out of range \[0, 86400\]"):
+    # (0 would be no timeout at all for distributed: a campaign waiting forever)
+    with pytest.raises(CampaignError, match=r"worker_wait_s: .* out of range \[1, 86400\]"):
         CampaignConfig(runs=1, out=str(tmp_path), scheduler="tcp://127.0.0.1:8786",
                        worker_wait_s=wait)
 
@@ -71,27 +75,45 @@ def nothing_recorded(out):
 
 
 @pytest.fixture
-def worker(scheduler):
-    """start(pythonpath) -> a `dask worker` process joined to ``scheduler``."""
+def worker(scheduler, tmp_path):
+    """start(pythonpath, n=1) -> a `dask worker` process joined to ``scheduler`` (then n
+    workers in all); its output in tmp_path/worker-<k>.log."""
     from distributed import Client
     procs = []
 
-    def start(pythonpath):
+    def start(pythonpath, n=1):
         env = dict(os.environ, PYTHONPATH=pythonpath)
+        log = open(tmp_path / f"worker-{len(procs)}.log", "w", encoding="utf-8")
         p = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", scheduler,
                               "--nthreads", "1", "--no-nanny", "--no-dashboard"], env=env,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT)
+        log.close()
         procs.append(p)
         with Client(scheduler, timeout="10s") as c:
-            c.wait_for_workers(1, timeout=60)
+            c.wait_for_workers(n, timeout=60)
         return p
 
     yield start
     for p in procs:
         p.terminate()
-        p.wait(timeout=30)
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(timeout=30)
     with Client(scheduler, timeout="10s") as c:     # the next test starts with none
         c.retire_workers(list(c.scheduler_info(n_workers=-1)["workers"]))
+
+
+def other_code(tmp_path, edit):
+    """A copy of ascent_guidance (for a worker's PYTHONPATH, first) with edit(driver source)
+    applied to campaign/driver.py."""
+    copy = tmp_path / "pkgs"
+    shutil.copytree(os.path.dirname(ascent_guidance.__file__), copy / "ascent_guidance",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    drv = copy / "ascent_guidance" / "campaign" / "driver.py"
+    drv.write_text(edit(drv.read_text(encoding="utf-8")), encoding="utf-8")
+    return f"{copy}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"
 
 
 @pytest.mark.slow
@@ -106,13 +128,8 @@ def test_no_worker_joined(scheduler, tmp_path):
 
 @pytest.mark.slow
 def test_worker_with_other_code_is_refused(scheduler, worker, tmp_path):
-    # the same package with one changed file, first on the worker's path
-    copy = tmp_path / "pkgs"
-    shutil.copytree(os.path.dirname(ascent_guidance.__file__), copy / "ascent_guidance",
-                    ignore=shutil.ignore_patterns("__pycache__"))
-    with open(copy / "ascent_guidance" / "runner.py", "a", encoding="utf-8") as fh:
-        fh.write("\n# another version\n")
-    worker(f"{copy}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    # the same package with one changed line, first on the worker's path
+    worker(other_code(tmp_path, lambda src: src + "\n# another version\n"))
     out = str(tmp_path / "c")
     rc, so, se = campaign(scheduler, out)
     assert rc == 2 and so == "", se
@@ -125,6 +142,47 @@ def test_worker_with_other_code_is_refused(scheduler, worker, tmp_path):
     theirs = err[0].split(" flies code ")[1].split(",")[0]
     assert len(theirs) == 12 and theirs != local
     assert nothing_recorded(out)
+
+
+@pytest.mark.slow
+def test_worker_of_a_checkout_without_the_check_is_told_other_code(scheduler, worker, tmp_path):
+    # an older commit: its driver has no _worker_code for the check to call
+    worker(other_code(tmp_path, lambda src: src.replace("def _worker_code(", "def _old(")))
+    out = str(tmp_path / "c")
+    rc, so, se = campaign(scheduler, out)
+    assert rc == 2 and so == "", se
+    err = se.strip().splitlines()
+    assert len(err) == 1 and " runs other code (the code check failed there: " in err[0], se
+    assert "_worker_code" in err[0] and err[0].endswith("start the workers from the same commit")
+    assert nothing_recorded(out)
+
+
+@pytest.mark.slow
+def test_worker_of_other_code_joining_later_stops_the_campaign(scheduler, worker, tmp_path):
+    """The first record a late worker of other code returns is not stored; the campaign
+    stops with exit 2, the records so far kept (a rerun resumes)."""
+    worker(os.environ.get("PYTHONPATH", ""))
+    out = str(tmp_path / "c")
+    runs = os.path.join(out, "runs.jsonl")
+    p = subprocess.Popen([CAMPAIGN, "--no-progress", "--no-plots", "--runs", "12",
+                          "--scheduler", scheduler, "--out", out],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 200
+    while time.monotonic() < deadline and p.poll() is None and nothing_recorded(out):
+        time.sleep(0.05)
+    assert p.poll() is None, p.communicate()
+    worker(other_code(tmp_path, lambda src: src + "\n# another version\n"), n=2)
+    so, se = p.communicate(timeout=240)
+    assert p.returncode == 2 and so == "", se
+    err = se.strip().splitlines()
+    assert len(err) == 1, se
+    assert " flies code " in err[0] and "a worker that joined after the start; its record " \
+        "is not stored" in err[0] and err[0].endswith("runs recorded: rerun to resume)"), se
+    local = code_fingerprint()
+    with open(runs, encoding="utf-8") as fh:
+        recs = [json.loads(x) for x in fh.read().splitlines()]
+    assert 1 <= len(recs) < 12 and all(r["code"] == local for r in recs)
+    assert f"{len(recs)} runs recorded" in err[0]
 
 
 @pytest.mark.slow

@@ -11,11 +11,11 @@ Prints one JSON object (and writes it to FILE with --out):
   hg_warm_inner_only_ms_median / _p99   the same with ``warm_inner_only`` (paper Sec. IV.B:
                         no outer loop; Newton on [lambda_0, t_co], collocation terms lagged)
   hg_warm_split_ms      where a full warm re-solve spends its time: mean ms per re-solve
-                        in the core's parts (:func:`solve_split`: the inner Newton with its
-                        propagations and Jacobians, the collocation terms with the nodal
-                        aero/atmosphere models, node placement, ...; timers around the
-                        parts add about 1 us per call), outer iterations per re-solve and
-                        ms_per_outer_iteration
+                        in the outer loop's calls of the core's parts (:func:`solve_split`:
+                        the inner Newton with its propagations and Jacobians, the
+                        collocation terms with the nodal models, node placement, ...; timers
+                        around the parts add about 1 us per call), outer iterations per
+                        re-solve and ms_per_outer_iteration
   hg_cold_split_ms      the same for the cold launch solve
   nodes_scaling         {nodes: cold launch solve ms} for 10, 20, 33, 66, 100 nodes
   nodes_scaling_newton_step_us  {nodes: one residual + analytic Jacobian, microseconds}
@@ -164,7 +164,7 @@ SPLIT_PARTS = (
     ("propagate", "outer", "propagate", "inner_newton"),
     ("jacobian", "outer", "jacobian", "inner_newton"),
     ("collocation_terms", "CollocationTerms", "raw_terms", None),
-    ("aero_atmosphere_models", "CollocationTerms", "nodal", "collocation_terms"),
+    ("nodal_models", "CollocationTerms", "nodal", "collocation_terms"),
     ("node_placement", "outer", "_node_shift", None),
     ("segments", "outer", "build_segments", None),
     ("anderson", "outer", "_anderson", None),
@@ -174,31 +174,42 @@ SPLIT_PARTS = (
 
 def solve_split(pairs) -> dict:
     """Mean time per solve of ``pairs`` [(problem, warm start or None)] in the parts of
-    SPLIT_PARTS (each part's time includes its sub-parts; ``other``: the rest of the solve,
-    the outer loop's own work and set-up), plus the outer iterations per re-solve and the
-    time per outer iteration. The parts are wrapped in timers for the measurement only and
-    restored afterwards; the first pass is a warm-up."""
+    SPLIT_PARTS, plus the outer iterations per solve and the time per outer iteration.
+
+    The parts are the outer loop's calls: a top-level part counts only outside the other
+    top-level parts (no time is counted twice), a sub-part only inside its parent
+    (``nodal_models``: the gravity and aero/atmosphere models at the nodes, inside the
+    collocation terms), so the parts and ``other`` (the rest: the outer loop's own work,
+    set-up, warm start) add up to ``total``. The functions are wrapped in timers for the
+    measurement only and put back afterwards; the first pass is a warm-up."""
     from ascent_guidance.core import outer, solve
     from ascent_guidance.core.atmospheric import CollocationTerms
     owners = {"outer": outer, "CollocationTerms": CollocationTerms}
+    top_labels = {p[0] for p in SPLIT_PARTS if p[3] is None}
     acc = dict.fromkeys([p[0] for p in SPLIT_PARTS], 0.0)
-    saved = []
+    active: list = []          # labels of the timed calls in progress
 
-    def timed(label, fn):
+    def timed(label, parent, fn):
         def wrapper(*a, **k):
+            if label in active or (parent is None and top_labels.intersection(active)) or (
+                    parent is not None and parent not in active):
+                return fn(*a, **k)
+            active.append(label)
             t = CLOCK()
             try:
                 return fn(*a, **k)
             finally:
                 acc[label] += CLOCK() - t
+                active.remove(label)
         return wrapper
 
+    saved = []
     try:
-        for label, owner, name, _ in SPLIT_PARTS:
+        for label, owner, name, parent in SPLIT_PARTS:
             obj = owners[owner]
             fn = obj.__dict__[name]
             saved.append((obj, name, fn))
-            setattr(obj, name, timed(label, fn))
+            setattr(obj, name, timed(label, parent, fn))
         for p, ws in pairs:
             solve(p, warm_start=ws)
         acc = dict.fromkeys(acc, 0.0)
@@ -211,8 +222,9 @@ def solve_split(pairs) -> dict:
     finally:
         for obj, name, fn in saved:
             setattr(obj, name, fn)
+        active.clear()
     n = max(len(pairs), 1)
-    top = sum(acc[p[0]] for p in SPLIT_PARTS if p[3] is None)
+    top = sum(acc[k] for k in top_labels)
     out = {k: v / n * 1e3 for k, v in acc.items()}
     out.update(other=(total - top) / n * 1e3, total=total / n * 1e3,
                outer_iterations=outers / n,

@@ -10,8 +10,10 @@ per run, streamed), campaign.json (dispersion table, rates, percentiles, Table 2
 sensitivity of the errors to each dispersion, throughput of every invocation) and plots/.
 A rerun with the same DIR skips the runs already recorded (and is refused if they were
 flown by other code, unless --allow-mixed-code).
-Before the first run every worker must import the flight code of this checkout (same code
-fingerprint), else nothing is flown (exit 2, the error names a worker).
+Before the first run every worker that has joined must import the flight code of this
+checkout (same code fingerprint), else nothing is flown (exit 2, the error names a worker);
+a worker of other code joining later stops the campaign at its first result (not stored;
+exit 2, the records so far kept).
 Exit status: 0 campaign complete (failed runs are results, see campaign.json), 1 interrupted
 or the cluster could not run it, 2 bad arguments or unfit workers (one line on stderr).
 """
@@ -52,9 +54,9 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--workers", type=_ranged("--workers", 1, MAX_WORKERS),
                    help="LocalCluster worker processes (default: CPU count)")
     g.add_argument("--scheduler", help="address of an existing Dask scheduler, tcp://HOST:PORT")
-    ap.add_argument("--worker-wait", type=_ranged("--worker-wait", 0, int(MAX_WORKER_WAIT_S)),
-                    default=int(WORKER_WAIT_S), metavar="S",
-                    help=f"--scheduler: seconds to wait for a first worker (default "
+    ap.add_argument("--worker-wait", type=_ranged("--worker-wait", 1, int(MAX_WORKER_WAIT_S)),
+                    default=None, metavar="S",
+                    help=f"with --scheduler: seconds to wait for a first worker (default "
                          f"{WORKER_WAIT_S:g})")
     ap.add_argument("--seed", type=_ranged("--seed", 0, SEED_MAX), default=0)
     ap.add_argument("--out", help="result directory (default runs/campaign-case<C>-seed<S>)")
@@ -87,10 +89,13 @@ def _sigterm(signum, frame):
 
 
 def main(argv=None) -> int:
-    a = parser().parse_args(argv)
+    ap = parser()
+    a = ap.parse_args(argv)
+    if a.worker_wait is not None and a.scheduler is None:
+        ap.error("--worker-wait: only with --scheduler (a LocalCluster starts its workers)")
     signal.signal(signal.SIGTERM, _sigterm)   # SIGTERM stops like Ctrl-C: records kept
     from .dispersion import load_model
-    from .driver import CampaignConfig, run_campaign
+    from .driver import WORKER_WAIT_S, CampaignConfig, run_campaign
     try:
         disabled = tuple(s.strip() for s in a.disable.split(",") if s.strip())
         model = load_model(a.dispersions, disabled, nav_filter=a.nav_filter)
@@ -98,7 +103,8 @@ def main(argv=None) -> int:
                              out=a.out or f"runs/campaign-case{a.case}-seed{a.seed}",
                              workers=a.workers, scheduler=a.scheduler,
                              retry_failed=a.retry_failed, progress=not a.no_progress,
-                             plots=not a.no_plots, worker_wait_s=float(a.worker_wait),
+                             plots=not a.no_plots,
+                             worker_wait_s=float(a.worker_wait or WORKER_WAIT_S),
                              allow_mixed_code=a.allow_mixed_code)
         res = run_campaign(cfg)
     except CampaignError as exc:

@@ -12,8 +12,9 @@ streamed to the :class:`~.store.ResultStore` as they finish, then the summary.
   import the flight code and have this checkout's code fingerprint
   (:func:`.flight.code_fingerprint`), otherwise nothing is flown and the error names a
   worker (so the runs of (seed, run_id) stay those of one code version). A worker that
-  joins later is not checked: each record carries its worker's fingerprint, and
-  campaign.json reports a campaign flown by mixed versions.
+  joins later is caught by its first record (each record carries its worker's fingerprint):
+  that record is not stored and the campaign stops with the error (the records so far are
+  kept; a rerun resumes).
 * A rerun that would add runs of this checkout's code to records of other code in the same
   directory is refused before the cluster starts (``allow_mixed_code``, ``--allow-mixed-code``:
   add them anyway; campaign.json's code_versions then counts the records of each).
@@ -94,8 +95,9 @@ class CampaignConfig:
             raise CampaignError(f"allow_mixed_code: {self.allow_mixed_code!r} is not true/false")
         w = self.worker_wait_s
         if (isinstance(w, bool) or not isinstance(w, (int, float))
-                or not 0.0 <= w <= MAX_WORKER_WAIT_S):
-            raise CampaignError(f"worker_wait_s: {w!r} out of range [0, {MAX_WORKER_WAIT_S:g}]")
+                or not 1.0 <= w <= MAX_WORKER_WAIT_S):
+            # (distributed reads a timeout of 0 as no timeout: it would wait forever)
+            raise CampaignError(f"worker_wait_s: {w!r} out of range [1, {MAX_WORKER_WAIT_S:g}]")
 
     def manifest(self) -> dict:
         return {"case": self.case, "nodes": self.nodes, "seed": self.seed,
@@ -150,8 +152,8 @@ def _worker_code() -> str:
 
 
 def check_workers(versions: dict, local: str) -> str | None:
-    """The error for ``versions`` {worker address: code fingerprint, or the exception its
-    import raised} against this checkout's fingerprint ``local``; None if all match."""
+    """The error for ``versions`` {worker address: code fingerprint, or the exception the
+    check raised there} against this checkout's fingerprint ``local``; None if all match."""
     if not versions:
         return "workers: the cluster has no workers"
     bad = {a: v for a, v in versions.items() if v != local}
@@ -160,17 +162,24 @@ def check_workers(versions: dict, local: str) -> str | None:
     addr = sorted(bad)[0]
     v = bad[addr]
     more = f" (and {len(bad) - 1} more of {len(versions)} workers)" if len(bad) > 1 else ""
-    if isinstance(v, BaseException):
-        first = str(v).splitlines()[0] if str(v) else ""
-        # dask re-raises a worker's error it cannot unpickle as Exception(repr(error))
-        detail = first if type(v) is Exception else f"{type(v).__name__}: {first}"
+    if not isinstance(v, BaseException):
+        return (f"workers: {addr}{more} flies code {v}, this checkout is {local}: start the "
+                "workers from the same commit")
+    first = str(v).splitlines()[0] if str(v) else ""
+    # dask hands back a worker's error it cannot unpickle as Exception(repr(error))
+    detail = first if type(v) is Exception else f"{type(v).__name__}: {first}"
+    if isinstance(v, OSError):           # CommClosedError, connect timeouts
+        return f"workers: {addr}{more} did not answer the code check ({detail})"
+    if isinstance(v, ImportError) or detail.startswith(("ModuleNotFoundError", "ImportError")):
         return f"workers: {addr}{more} cannot import the flight code ({detail})"
-    return (f"workers: {addr}{more} flies code {v}, this checkout is {local}: start the "
-            "workers from the same commit")
+    # e.g. AttributeError: Can't get attribute '_worker_code': a checkout without this check
+    return (f"workers: {addr}{more} runs other code (the code check failed there: {detail}): "
+            "start the workers from the same commit")
 
 
 def _checked_workers(client, cfg: CampaignConfig) -> int:
-    """Number of workers, after :func:`check_workers` (raises CampaignError)."""
+    """Number of workers, after :func:`check_workers` (raises CampaignError). A worker that
+    does not answer (it left during the check) is asked once more if it is still there."""
     if cfg.scheduler is not None:
         try:
             client.wait_for_workers(1, timeout=cfg.worker_wait_s)
@@ -178,10 +187,31 @@ def _checked_workers(client, cfg: CampaignConfig) -> int:
             raise CampaignError(f"workers: none joined {cfg.scheduler} within "
                                 f"{cfg.worker_wait_s:g} s (--worker-wait)") from None
     versions = client.run(_worker_code, on_error="return")
+    lost = [a for a, v in versions.items() if isinstance(v, OSError)]
+    if lost:
+        present = set(client.scheduler_info(n_workers=-1)["workers"])
+        for a in lost:
+            del versions[a]
+        again = [a for a in lost if a in present]
+        if again:
+            versions.update(client.run(_worker_code, workers=again, on_error="return"))
     msg = check_workers(versions, code_fingerprint())
     if msg is not None:
         raise CampaignError(msg)
     return len(versions)
+
+
+def _late_worker_error(client, rec: dict, local: str, n_recorded: int) -> CampaignError:
+    """The error for a record flown by other code than ``local`` (a worker that joined
+    after the start): names the worker if the check finds it."""
+    try:
+        msg = check_workers(client.run(_worker_code, on_error="return"), local)
+    except Exception:  # noqa: BLE001 - the message below says enough
+        msg = None
+    msg = msg or f"workers: run {rec.get('run_id')} was flown by code {rec.get('code')}, " \
+                 f"this checkout is {local}"
+    return CampaignError(f"{msg} (a worker that joined after the start; its record is not "
+                         f"stored, {n_recorded} runs recorded: rerun to resume)")
 
 
 def _check_recorded_code(done: dict, store: ResultStore) -> None:
@@ -235,6 +265,7 @@ def run_campaign(cfg: CampaignConfig) -> CampaignResult:
                 ids = {f.key: i for f, i in zip(futs, todo)}
                 bar = tqdm(total=cfg.runs, initial=n_skipped, unit="run", file=sys.stderr,
                            disable=not cfg.progress, dynamic_ncols=True, desc="campaign")
+                local = code_fingerprint()
                 try:
                     for fut in as_completed(futs):
                         i = ids[fut.key]
@@ -242,6 +273,8 @@ def run_campaign(cfg: CampaignConfig) -> CampaignResult:
                             rec = fut.result()
                         except Exception as exc:  # noqa: BLE001 - e.g. KilledWorker
                             rec = failed_record(cfg.seed, i, exc)
+                        if rec.get("code") not in (None, local):
+                            raise _late_worker_error(client, rec, local, n_skipped + flown)
                         store.append(rec)
                         flown += 1
                         bar.update(1)

@@ -1,0 +1,46 @@
+"""bench.solve_split (the timing split of scripts/bench, figures never asserted): the parts
+are timed around the very functions the solve calls and put back afterwards, also when a
+solve raises; the iteration count is the solve's own."""
+import pytest
+
+from ascent_guidance import bench
+from ascent_guidance.core import Environment, GuidanceProblem, solve
+from ascent_guidance.core import outer
+from ascent_guidance.core.atmospheric import CollocationTerms
+from ascent_guidance.core.errors import GuidanceInputError
+from vehicle_sim.vehicle import load_vehicle
+
+OWNERS = {"outer": outer, "CollocationTerms": CollocationTerms}
+
+
+def originals():
+    return {(o, n): OWNERS[o].__dict__[n] for _, o, n, _ in bench.SPLIT_PARTS}
+
+
+@pytest.fixture(scope="module")
+def vacuum_launch():
+    veh = load_vehicle()
+    R0, V0, m0 = veh.initial_state()
+    env = Environment(atmosphere=False, gravity="inverse-square", wind="none")
+    return GuidanceProblem(veh, 0.0, R0, V0, m0, True, env, 12)
+
+
+def test_split_of_a_solve(vacuum_launch):
+    before = originals()
+    sp = bench.solve_split([(vacuum_launch, None)] * 2)
+    assert originals() == before
+    ref = solve(vacuum_launch)
+    assert sp["outer_iterations"] == ref.outer_iterations
+    # every part the vacuum solve runs was timed (the nodal models: inverse-square gravity)
+    for k in ("inner_newton", "propagate", "jacobian", "collocation_terms", "nodal_models",
+              "segments", "mass_costate", "anderson"):
+        assert sp[k] > 0.0, k
+    assert sp["propagate"] + sp["jacobian"] <= sp["inner_newton"]
+    assert sp["nodal_models"] <= sp["collocation_terms"]
+
+
+def test_wrappers_are_put_back_when_a_solve_raises():
+    before = originals()
+    with pytest.raises(GuidanceInputError):
+        bench.solve_split([("not a problem", None)])
+    assert originals() == before
