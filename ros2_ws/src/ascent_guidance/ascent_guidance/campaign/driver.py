@@ -40,7 +40,7 @@ from .dispersion import SEED_MAX, DispersionModel
 from .errors import CampaignError
 from .flight import RunSpec, code_fingerprint, failed_record, run_one
 from .store import ResultStore
-from .summary import summarize, write_plots
+from .summary import code_versions, summarize, write_plots
 
 __all__ = ["CampaignConfig", "CampaignResult", "run_campaign", "check_workers", "MAX_RUNS",
            "MAX_WORKERS", "WORKER_WAIT_S", "MAX_WORKER_WAIT_S"]
@@ -179,7 +179,7 @@ def check_workers(versions: dict, local: str) -> str | None:
 
 def _checked_workers(client, cfg: CampaignConfig) -> int:
     """Number of workers, after :func:`check_workers` (raises CampaignError). A worker that
-    does not answer (it left during the check) is asked once more if it is still there."""
+    did not answer because it left during the check is not counted."""
     if cfg.scheduler is not None:
         try:
             client.wait_for_workers(1, timeout=cfg.worker_wait_s)
@@ -187,14 +187,10 @@ def _checked_workers(client, cfg: CampaignConfig) -> int:
             raise CampaignError(f"workers: none joined {cfg.scheduler} within "
                                 f"{cfg.worker_wait_s:g} s (--worker-wait)") from None
     versions = client.run(_worker_code, on_error="return")
-    lost = [a for a, v in versions.items() if isinstance(v, OSError)]
-    if lost:
-        present = set(client.scheduler_info(n_workers=-1)["workers"])
-        for a in lost:
-            del versions[a]
-        again = [a for a in lost if a in present]
-        if again:
-            versions.update(client.run(_worker_code, workers=again, on_error="return"))
+    if any(isinstance(v, OSError) for v in versions.values()):
+        present = client.scheduler_info(n_workers=-1)["workers"]
+        versions = {a: v for a, v in versions.items()
+                    if not (isinstance(v, OSError) and a not in present)}
     msg = check_workers(versions, code_fingerprint())
     if msg is not None:
         raise CampaignError(msg)
@@ -218,11 +214,7 @@ def _check_recorded_code(done: dict, store: ResultStore) -> None:
     """Refuse (CampaignError, the store closed) to add runs of this checkout's code to
     ``done`` records of other code."""
     local = code_fingerprint()
-    other: dict = {}
-    for r in done.values():
-        c = r.get("code")
-        if c is not None and c != local:
-            other[c] = other.get(c, 0) + 1
+    other = {c: n for c, n in code_versions(done.values()).items() if c not in (local, "None")}
     if other:
         store.close()
         c, n = max(other.items(), key=lambda kv: kv[1])

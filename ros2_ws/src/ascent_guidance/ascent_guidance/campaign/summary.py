@@ -29,7 +29,7 @@ import os
 
 import numpy as np
 
-__all__ = ["summarize", "write_plots", "TABLE2_BOUNDS", "PERCENTILES"]
+__all__ = ["summarize", "write_plots", "code_versions", "TABLE2_BOUNDS", "PERCENTILES"]
 
 from ..paper_data import TABLE2
 
@@ -60,6 +60,16 @@ def _pct(values, scale: float = 1.0) -> dict | None:
     return out
 
 
+def code_versions(records) -> dict[str, int]:
+    """{code fingerprint: number of records} of the flown (status ok) ``records``."""
+    out: dict[str, int] = {}
+    for r in records:
+        if r.get("status") == "ok":
+            c = str(r.get("code"))
+            out[c] = out.get(c, 0) + 1
+    return out
+
+
 def summarize(records: dict[int, dict], n_runs: int) -> dict:
     """Statistics of runs 0..n_runs-1 (see the module docstring)."""
     recs = [records[i] for i in sorted(records) if i < n_runs]
@@ -79,10 +89,7 @@ def summarize(records: dict[int, dict], n_runs: int) -> dict:
            "failures": [{"run_id": r["run_id"], "error": r.get("error")}
                         for r in recs if r.get("status") != "ok"][:50],
            "not_converged_run_ids": [r["run_id"] for r in recs if not r.get("converged")][:200],
-           "code_versions": {}}
-    for r in ok:
-        c = str(r.get("code"))
-        out["code_versions"][c] = out["code_versions"].get(c, 0) + 1
+           "code_versions": code_versions(ok)}
     te = {}
     for k in ERRORS:
         unit, scale, bound = TABLE2_BOUNDS[k]

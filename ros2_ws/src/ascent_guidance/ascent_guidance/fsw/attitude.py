@@ -1,4 +1,5 @@
-"""Attitude helpers: body-axis unit vector -> quaternion (launch inertial frame)."""
+"""Attitude helpers: body-axis unit vector -> quaternion, shortest-arc rotation of a
+vector (launch inertial frame)."""
 from __future__ import annotations
 
 import math
@@ -27,3 +28,15 @@ def shortest_arc_quaternion(b) -> tuple[float, float, float, float]:
     x, y, z = 0.0, -b[2], b[1]
     n = math.sqrt(w * w + y * y + z * z)
     return (x / n, y / n, z / n, w / n)
+
+
+def rotate_shortest_arc(v, b0, b1) -> np.ndarray:
+    """v rotated by the shortest-arc rotation taking the direction b0 onto b1 (Rodrigues);
+    v unchanged if b0 and b1 are parallel."""
+    u0, u1 = unit(b0), unit(b1)
+    k = np.cross(u0, u1)
+    s, c = math.sqrt(float(k @ k)), float(u0 @ u1)
+    if s == 0.0:
+        return v
+    k = k / s
+    return v * c + np.cross(k, v) * s + k * (float(k @ v) * (1.0 - c))

@@ -19,6 +19,7 @@ import numpy as np
 
 from vehicle_sim import gravity as _gravity
 
+from .attitude import rotate_shortest_arc
 from .config import NavConfig
 from .errors import FswConfigError
 
@@ -157,17 +158,6 @@ class NavFilter:
         c = float(b0 @ b1) / math.sqrt(float(b0 @ b0) * float(b1 @ b1))
         return math.acos(min(1.0, max(-1.0, c))) > self._att_step
 
-    @staticmethod
-    def _rotate(v: np.ndarray, b0: np.ndarray, b1: np.ndarray) -> np.ndarray:
-        """v rotated by the shortest-arc rotation taking the direction b0 onto b1."""
-        u0, u1 = b0 / np.linalg.norm(b0), b1 / np.linalg.norm(b1)
-        k = np.cross(u0, u1)
-        s, c = float(np.linalg.norm(k)), float(u0 @ u1)
-        if s == 0.0:
-            return v
-        k = k / s
-        return v * c + np.cross(k, v) * s + k * (float(k @ v) * (1.0 - c))
-
     def _turn_force(self, dt: float, f0: np.ndarray, f1: np.ndarray, b1: np.ndarray,
                     pending) -> np.ndarray:
         """Specific force just after a known attitude step at t_k (sensed body axis).
@@ -182,7 +172,7 @@ class NavFilter:
         if trend is not None and pending is None:
             self._turn = (dt, trend)
             return f1 - trend * dt
-        fL = self._rotate(f0, self._b, b1)
+        fL = rotate_shortest_arc(f0, self._b, b1)
         self._rate = (f1 - fL) / dt
         if pending is not None:
             self._correct_turn(pending, self._rate)
