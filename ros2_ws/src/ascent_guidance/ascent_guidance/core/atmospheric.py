@@ -149,9 +149,9 @@ class CollocationTerms:
     def _p_rl10(self, h_nd, slope=True):
         """(A_e2 p_a, d(A_e2 p_a)/dh) at the nondimensional altitude ``h_nd``; with
         ``slope=False`` the slope is not computed (None unless already cached): the jump
-        multiplier itself (every residual of the inner Newton) needs only the value (the
-        scalar US76 path, ~1 us); the slope (the vectorised path, ~40 us) is needed by the
-        Jacobian only, which is evaluated at accepted iterates only."""
+        multiplier itself (every residual of the inner Newton) needs only the value; the slope
+        is needed by the Jacobian only, which is evaluated at accepted iterates only (both
+        from the scalar US76 path, ~1 us, except within KINK_BLEND_M of a layer boundary)."""
         # the jump and its partials (terminal.Jump) ask for the same altitude in turn (the
         # residual, then the Jacobian at the same iterate): the last value is kept
         h_nd = float(h_nd)
@@ -160,11 +160,10 @@ class CollocationTerms:
             last = self._p_rl10_last = [h_nd, self._f_rl10 * us76(h_nd * self.sc.r).p, None]
         if slope and last[2] is None:
             h = h_nd * self.sc.r
-            atm = us76(np.array([h]))
             if min(abs(h - k) for k in _KINKS_LIST) < KINK_BLEND_M:
-                dp = float(continuous_slopes(np.array([h]), atm)[1][0])
+                dp = float(continuous_slopes(np.array([h]), us76(np.array([h])))[1][0])
             else:        # continuous_slopes is the analytic slope there (its test, scalar)
-                dp = float(atm.dp_dh[0])
+                dp = us76(h).dp_dh
             last[2] = self._f_rl10 * dp * self.sc.r
         return last[1], last[2]
 

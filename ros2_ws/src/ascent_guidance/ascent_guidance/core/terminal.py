@@ -21,50 +21,89 @@ from __future__ import annotations
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 from .segments import PH_BOTH, PH_LIMIT
 
 
-_I3 = np.eye(3)
+@njit
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
+@njit
 def psi(R, V, P, W, r_fs, one_f):
     """The six terminal residuals of Eqs. 12 and 22 (W = -Q)."""
-    vv = V @ V
+    vv = _dot(V, V)
     k2 = r_fs * r_fs / vv
-    return np.array([
-        0.5 * (R @ R - r_fs * r_fs),
-        R @ one_f,
-        V @ one_f,
-        V @ R,
-        P @ R + k2 * (W @ V),
-        P @ V / np.sqrt(vv) - 1.0,
-    ])
+    out = np.empty(6)
+    out[0] = 0.5 * (_dot(R, R) - r_fs * r_fs)
+    out[1] = _dot(R, one_f)
+    out[2] = _dot(V, one_f)
+    out[3] = _dot(V, R)
+    out[4] = _dot(P, R) + k2 * _dot(W, V)
+    out[5] = _dot(P, V) / np.sqrt(vv) - 1.0
+    return out
 
 
+@njit
 def psi_partials(R, V, P, W, r_fs, one_f):
     """d Psi / d S_f (6x6, S = [R; V]) and d Psi / d lambda_f (6x6, lambda = [P; W]) (A17)."""
-    vv = V @ V
+    vv = _dot(V, V)
     vn = np.sqrt(vv)
     k2 = r_fs * r_fs / vv
     one_v = V / vn
     Q = -W
-    Qbar = Q - 2.0 * (Q @ one_v) * one_v
-    HV = (_I3 - one_v[:, None] * one_v[None, :]) / vn
+    Qbar = Q - 2.0 * _dot(Q, one_v) * one_v
     # the rows of A17 assembled in place (the same entries as stacking the row vectors)
     PS = np.zeros((6, 6))
     PL = np.zeros((6, 6))
-    PS[0, :3] = R
-    PS[1, :3] = one_f
-    PS[3, :3] = V
-    PS[4, :3] = P
-    PS[2, 3:] = one_f
-    PS[3, 3:] = R
-    PS[4, 3:] = -k2 * Qbar
-    PS[5, 3:] = HV @ P
-    PL[4, :3] = R
-    PL[5, :3] = one_v
-    PL[4, 3:] = k2 * V          # = -Psi_Q
+    for j in range(3):
+        PS[0, j] = R[j]
+        PS[1, j] = one_f[j]
+        PS[3, j] = V[j]
+        PS[4, j] = P[j]
+        PS[2, 3 + j] = one_f[j]
+        PS[3, 3 + j] = R[j]
+        PS[4, 3 + j] = -k2 * Qbar[j]
+        # H_V P, H_V = (I - 1_V 1_V^T) / |V|
+        PS[5, 3 + j] = (P[j] - one_v[j] * _dot(one_v, P)) / vn
+        PL[4, j] = R[j]
+        PL[5, j] = one_v[j]
+        PL[4, 3 + j] = k2 * V[j]          # = -Psi_Q
     return PS, PL
+
+
+@njit
+def jump_pi(R, V, P, T2, D2, m, lam_m, c2):
+    """pi of Eq. 25 (module docstring), D2 = A_e2 p_a at t_co."""
+    r = np.sqrt(_dot(R, R))
+    return ((T2 - D2) * np.sqrt(_dot(P, P)) / m - lam_m * T2 / c2) / (_dot(R, V) / r)
+
+
+@njit
+def jump_partials(R, V, P, T2, D2, dD2, m, lam_m, c2):
+    """d(pi 1_R)/dR, /dV, /dP (3x3 each), A11 with the corrected pi; dD2 = d(A_e2 p_a)/dh."""
+    r = np.sqrt(_dot(R, R))
+    one_r = R / r
+    den = _dot(one_r, V)
+    pn = np.sqrt(_dot(P, P))
+    pi = ((T2 - D2) * pn / m - lam_m * T2 / c2) / den
+    # H_R V, H_R = (I - 1_R 1_R^T) / r
+    HRV = (V - one_r * _dot(one_r, V)) / r
+    pi_P = (T2 - D2) * (P / pn) / (m * den)
+    pi_V = -pi * one_r / den
+    pi_R = -pi * HRV / den - dD2 * pn / (m * den) * one_r
+    DR = np.empty((3, 3))
+    DV = np.empty((3, 3))
+    DP = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            HR = ((1.0 if i == j else 0.0) - one_r[i] * one_r[j]) / r
+            DR[i, j] = one_r[i] * pi_R[j] + pi * HR
+            DV[i, j] = one_r[i] * pi_V[j]
+            DP[i, j] = one_r[i] * pi_P[j]
+    return DR, DV, DP
 
 
 class Jump:
@@ -84,27 +123,13 @@ class Jump:
         return self.p_rl10(np.sqrt(R @ R) - 1.0, slope)
 
     def __call__(self, R, V, P) -> float:
-        nv = self.nv
         D2, _ = self._terms(R, slope=False)
-        one_r = R / np.sqrt(R @ R)
-        return (((nv.T2 - D2) * np.sqrt(P @ P) / self.m - self.lam_m * nv.T2 / nv.c2)
-                / (one_r @ V))
+        return jump_pi(R, V, P, self.nv.T2, D2, self.m, self.lam_m, self.nv.c2)
 
     def partials(self, R, V, P):
         """d(pi 1_R)/dR, /dV, /dP (3x3 each), A11 with the corrected pi."""
-        nv = self.nv
-        r = np.sqrt(R @ R)
-        one_r = R / r
-        HR = (_I3 - one_r[:, None] * one_r[None, :]) / r
         D2, dD2 = self._terms(R)
-        den = one_r @ V
-        pn = np.sqrt(P @ P)
-        pi = ((nv.T2 - D2) * pn / self.m - self.lam_m * nv.T2 / nv.c2) / den
-        pi_P = (nv.T2 - D2) * (P / pn) / (self.m * den)
-        pi_V = -pi * one_r / den
-        pi_R = -pi * (HR @ V) / den - dD2 * pn / (self.m * den) * one_r
-        c = one_r[:, None]
-        return c * pi_R[None, :] + pi * HR, c * pi_V[None, :], c * pi_P[None, :]
+        return jump_partials(R, V, P, self.nv.T2, D2, dD2, self.m, self.lam_m, self.nv.c2)
 
 
 def lambda_m_nodes(nv, seg, traj, D_lr=None, D_f=0.0, PpV_f=0.0):

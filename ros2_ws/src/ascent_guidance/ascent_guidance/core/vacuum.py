@@ -24,7 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 from .segments import Segments
+
 
 @dataclass
 class Trajectory:
@@ -55,61 +58,117 @@ def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory
     All nodes at once: the costates are first propagated without the jump (Eqs. 28/36), the
     states of phase 1 give R(t_co), V(t_co) and pi, the jump's closed-form effect
     -i pi 1_R exp(-i (t - t_co)) is added for t >= t_co, and then the Simpson increments of
-    all intervals (Eq. 33) are accumulated in the rotating frame.
+    all intervals (Eq. 33) are accumulated in the rotating frame (compiled kernels
+    :func:`_sweep_costates` and :func:`_sweep_states`; pi between them, in Python, because
+    the atmospheric jump asks the atmosphere model for the exit pressure at t_co).
     """
-    E, Em, Cn, Cm, cl, cm, cr, pv_inc, rot_co = _prepared(seg, coll)
-    n = seg.tau.size
+    E, Em, Cn, Cm, cl, cm, cr, pv_inc = _prepared(seg, coll)
+    k = -1 if seg.k_co is None else seg.k_co
     zc0 = np.asarray(P0, dtype=float) + 1j * np.asarray(W0, dtype=float)
     zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
-    # costates without the jump, nodes and midpoints (Eqs. 28/36)
-    zc = zc0[None, :] / E[:, None]
-    zm = zc0[None, :] / Em[:, None]
-    if Cn is not None:
-        zc += Cn
-        zm += Cm
-
-    def units(P):
-        return P / np.sqrt(np.einsum("ij,ij->i", P, P))[:, None]
-
-    Pn, Pm = zc.real, zm.real
-    un, um = units(Pn), units(Pm)
-    # Simpson increments of Eq. 33 (rotating frame), all intervals at once
-    inc = 1j * (cl * un[:-1] + cm * um + cr * un[1:])
-    if pv_inc is not None:
-        inc += pv_inc
+    zc, zm, un, um, inc, zs_co = _sweep_costates(E, Em, Cn, Cm, cl, cm, cr, pv_inc, k, zs0,
+                                                 zc0)
     W_minus, pi = None, 0.0
-    k = seg.k_co
-    if k is not None:
-        zs_co = (zs0 + inc[:k].sum(axis=0)) / E[k]
-        Rco, Vco = zs_co.real, zs_co.imag
+    if k >= 0:
         W_minus = zc[k].imag.copy()
-        pi = float(jump(Rco, Vco, Pn[k]))
-        # the jump -pi 1_R on Q (Eq. 23) is imaginary in z = P - iQ: P(t_co) is unchanged,
-        # the intervals of phase 1 keep their increments
-        dj = -1j * pi * Rco / np.sqrt(Rco @ Rco)
-        zc[k:] += dj[None, :] * rot_co[0]
-        zm[k:] += dj[None, :] * rot_co[1]
-        Pn, Pm = zc.real, zm.real
-        un[k + 1:] = units(Pn[k + 1:])
-        um[k:] = units(Pm[k:])
-        inc[k:] = 1j * (cl[k:] * un[k:-1] + cm[k:] * um[k:] + cr[k:] * un[k + 1:])
-        if pv_inc is not None:
-            inc[k:] += pv_inc[k:]
-    y = np.empty((n + 1, 3), dtype=complex)
-    y[0] = zs0
-    np.cumsum(inc, axis=0, out=y[1:])
-    y[1:] += zs0
-    zs = y / E[:, None]
-    return Trajectory(R=zs.real, V=zs.imag, P=Pn, W=zc.imag, P_mid=Pm, W_co_minus=W_minus,
-                      pi=pi)
+        pi = float(jump(zs_co.real, zs_co.imag, zc[k].real))
+    zs = _sweep_states(E, Em, cl, cm, cr, pv_inc, k, pi, zs0, zs_co, zc, zm, un, um, inc)
+    return Trajectory(R=zs.real, V=zs.imag, P=zc.real, W=zc.imag, P_mid=zm.real,
+                      W_co_minus=W_minus, pi=pi)
+
+
+@njit
+def _unit_rows(z, out, i0):
+    """out[i] = Re z[i] / |Re z[i]| for i >= i0 (the primer direction 1_p)."""
+    for i in range(i0, z.shape[0]):
+        a, b, c = z[i, 0].real, z[i, 1].real, z[i, 2].real
+        nrm = np.sqrt(a * a + b * b + c * c)
+        out[i, 0], out[i, 1], out[i, 2] = a / nrm, b / nrm, c / nrm
+
+
+@njit
+def _increments(cl, cm, cr, pv_inc, un, um, inc, i0):
+    """Simpson increments of Eq. 33 in the rotating frame for the intervals i >= i0."""
+    for i in range(i0, cl.size):
+        for j in range(3):
+            inc[i, j] = 1j * (cl[i] * un[i, j] + cm[i] * um[i, j] + cr[i] * un[i + 1, j])
+            if pv_inc.shape[0]:
+                inc[i, j] += pv_inc[i, j]
+
+
+@njit
+def _sweep_costates(E, Em, Cn, Cm, cl, cm, cr, pv_inc, k, zs0, zc0):
+    """Costates without the jump at the nodes and midpoints (Eqs. 28/36), their primer
+    directions, the Simpson increments (Eq. 33) and, with a cutoff ahead (k >= 0), the state
+    z_S = R + iV at t_co."""
+    N = E.size
+    n = N - 1
+    zc = np.empty((N, 3), dtype=np.complex128)
+    zm = np.empty((n, 3), dtype=np.complex128)
+    for i in range(N):
+        for j in range(3):
+            zc[i, j] = zc0[j] / E[i]
+            if Cn.shape[0]:
+                zc[i, j] += Cn[i, j]
+    for i in range(n):
+        for j in range(3):
+            zm[i, j] = zc0[j] / Em[i]
+            if Cm.shape[0]:
+                zm[i, j] += Cm[i, j]
+    un = np.empty((N, 3))
+    um = np.empty((n, 3))
+    _unit_rows(zc, un, 0)
+    _unit_rows(zm, um, 0)
+    inc = np.empty((n, 3), dtype=np.complex128)
+    _increments(cl, cm, cr, pv_inc, un, um, inc, 0)
+    zs_co = zs0.copy()
+    if k >= 0:
+        for i in range(k):
+            for j in range(3):
+                zs_co[j] += inc[i, j]
+        for j in range(3):
+            zs_co[j] = zs_co[j] / E[k]
+    return zc, zm, un, um, inc, zs_co
+
+
+@njit
+def _sweep_states(E, Em, cl, cm, cr, pv_inc, k, pi, zs0, zs_co, zc, zm, un, um, inc):
+    """The jump -pi 1_R on Q at t_co (Eq. 23; imaginary in z = P - iQ, so P(t_co) and the
+    intervals of phase 1 keep their values), rotated by exp(-i (t - t_co)) to the later
+    nodes and midpoints, their increments renewed, and the states at every node by the
+    cumulative sum of the increments (Eqs. 27/35). Updates zc, zm, un, um, inc in place."""
+    N = E.size
+    n = N - 1
+    if k >= 0:
+        r = np.sqrt(zs_co[0].real ** 2 + zs_co[1].real ** 2 + zs_co[2].real ** 2)
+        for j in range(3):
+            dj = -1j * pi * zs_co[j].real / r
+            for i in range(k, N):
+                zc[i, j] += dj * (E[k] / E[i])
+            for i in range(k, n):
+                zm[i, j] += dj * (E[k] / Em[i])
+        _unit_rows(zc, un, k + 1)
+        _unit_rows(zm, um, k)
+        _increments(cl, cm, cr, pv_inc, un, um, inc, k)
+    zs = np.empty((N, 3), dtype=np.complex128)
+    for j in range(3):
+        acc = 0j
+        zs[0, j] = zs0[j] / E[0]
+        for i in range(n):
+            acc += inc[i, j]
+            zs[i + 1, j] = (acc + zs0[j]) / E[i + 1]
+    return zs
+
+
+_NONE = np.zeros((0, 3), dtype=complex)
 
 
 def _prepared(seg: Segments, coll):
     """The parts of :func:`propagate` that depend on the nodes and the collocation terms
     only (not on lambda_0): rotations, the forcing of Eq. 36 in closed form, the Simpson
-    weights, Gamma_p p of Eq. 35 and the rotation of the jump at t_co. Cached on ``seg``
-    for the ``coll`` object (the inner Newton re-propagates the same nodes and terms for
-    every lambda_0)."""
+    weights and Gamma_p p of Eq. 35 (empty arrays in vacuum). Cached on ``seg`` for the
+    ``coll`` object (the inner Newton re-propagates the same nodes and terms for every
+    lambda_0)."""
     c = getattr(seg, "_prep", None)
     if c is not None and c[0] is coll:
         return c[1]
@@ -118,7 +177,7 @@ def _prepared(seg: Segments, coll):
     dt = t - t[0]
     E = np.exp(1j * dt)                                   # (N,)
     Em = np.exp(1j * (dt[:-1] + 0.5 * tau))               # (n,)
-    Cn = Cm = pv_inc = None
+    Cn = Cm = pv_inc = _NONE
     if coll is not None:
         pl, pr, ql, qr = _split_coll(coll)
         eh = np.exp(-0.5j * tau)[:, None]
@@ -135,13 +194,10 @@ def _prepared(seg: Segments, coll):
         # Gamma_p p (Eq. 38) for p linear in the interval: p_l (1 - e^{-i tau}) + i dp/tau K
         pv_inc = E[1:, None] * (pl * (1.0 - ef) + 1j * (pr - pl) * Kf)
     w = tau / 6.0
-    cl = (w * seg.f[:-1] * E[:-1])[:, None]
-    cm = (4.0 * w * seg.f_mid * Em)[:, None]
-    cr = (w * seg.f_end * E[1:])[:, None]
-    k = seg.k_co
-    # the jump's rotation exp(-i (t - t_co)) at the nodes and midpoints from t_co on
-    rot_co = None if k is None else ((E[k] / E[k:])[:, None], (E[k] / Em[k:])[:, None])
-    out = (E, Em, Cn, Cm, cl, cm, cr, pv_inc, rot_co)
+    cl = w * seg.f[:-1] * E[:-1]
+    cm = 4.0 * w * seg.f_mid * Em
+    cr = w * seg.f_end * E[1:]
+    out = (E, Em, Cn, Cm, cl, cm, cr, pv_inc)
     seg._prep = (coll, out)
     return out
 

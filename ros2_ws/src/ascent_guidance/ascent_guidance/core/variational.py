@@ -14,101 +14,97 @@ jump matrix M_co of A10 acts on the -Q rows with d(pi 1_R)/dU of A11 (corrected 
 Evaluated here in closed form: the product of Phi's over the nodes of a jump-free piece
 (A13) is applied point by point, because Phi(a) Phi(b) = Phi(a + b) for the phi blocks, so
 the contribution of the Simpson point sigma to dS at the end t_b of the piece is
-[sin(t_b - sigma); cos(t_b - sigma)] w f/|P| (I - 1_P 1_P^T) dP(sigma), summed over points
-with one einsum (linear in the node count).
+[sin(t_b - sigma); cos(t_b - sigma)] w f/|P| (I - 1_P 1_P^T) dP(sigma), summed over the
+points in one compiled loop (:func:`_sweep`, linear in the node count).
 """
 from __future__ import annotations
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 from .terminal import psi_partials
 
 
-_I3 = np.eye(3)
-_PHI_C = np.kron(np.eye(2), _I3)
-_PHI_S = np.kron(np.array([[0.0, 1.0], [-1.0, 0.0]]), _I3)
+@njit
+def _piece(t, tau, f_l, f_m, f_r, P, P_mid, a, b, G, dS):
+    """dS(t_b) = Phi(t_b - t_a) dS(t_a) + the thrust integrals' part of the piece a..b (for
+    dlambda(t_a) = G), and G = Phi(t_b - t_a) G at its end (A13); in place, (6, 6) each,
+    rows [dR; dV] / [dP; dW], columns d lambda_0.
+
+    Simpson point sig of interval i (t_i, midpoint, t_i+1; weight w f): dP(sig) = cos(sig -
+    t_a) G_P + sin(sig - t_a) G_W, its part w f/|P| (I - 1_P 1_P^T) dP on dV at t_b is
+    rotated by cos(t_b - sig) and on dR by sin(t_b - sig)."""
+    ta, tb = t[a], t[b]
+    acc = np.zeros((6, 6))
+    dP = np.empty((3, 6))
+    for i in range(a, b):
+        for s in range(3):
+            if s == 0:
+                sig, w, p = t[i], tau[i] / 6.0 * f_l[i], P[i]
+            elif s == 1:
+                sig, w, p = t[i] + 0.5 * tau[i], 4.0 * tau[i] / 6.0 * f_m[i], P_mid[i]
+            else:
+                sig, w, p = t[i + 1], tau[i] / 6.0 * f_r[i], P[i + 1]
+            cd, sd = np.cos(sig - ta), np.sin(sig - ta)
+            sth, cth = np.sin(tb - sig), np.cos(tb - sig)
+            pn = np.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
+            u0, u1, u2 = p[0] / pn, p[1] / pn, p[2] / pn
+            for c in range(6):
+                for r in range(3):
+                    dP[r, c] = cd * G[r, c] + sd * G[r + 3, c]
+                ud = u0 * dP[0, c] + u1 * dP[1, c] + u2 * dP[2, c]
+                for r in range(3):
+                    pr = (w / pn) * (dP[r, c] - p[r] / pn * ud)
+                    acc[r, c] += sth * pr
+                    acc[r + 3, c] += cth * pr
+    c, s = np.cos(tb - ta), np.sin(tb - ta)
+    for col in range(6):
+        for r in range(3):
+            x, y = dS[r, col], dS[r + 3, col]
+            dS[r, col] = c * x + s * y + acc[r, col]
+            dS[r + 3, col] = -s * x + c * y + acc[r + 3, col]
+            x, y = G[r, col], G[r + 3, col]
+            G[r, col] = c * x + s * y
+            G[r + 3, col] = -s * x + c * y
 
 
-def _phi(d):
-    """phi(tau) of Eq. 30."""
-    return np.cos(d) * _PHI_C + np.sin(d) * _PHI_S
-
-
-def _piece_weights(t, tau, f_l, f_m, f_r):
-    """The lambda_0-independent part of :func:`_piece_sensitivity` for one jump-free piece:
-    (cos(sig - t_a), sin(sig - t_a), sin(t_b - sig), cos(t_b - sig), w) at the Simpson
-    points sig (w: Simpson weight x f)."""
-    ta, tb = t[0], t[-1]
-    sig = np.concatenate([t[:-1], t[:-1] + 0.5 * tau, t[1:]])
-    w = np.concatenate([tau / 6.0 * f_l, 4.0 * tau / 6.0 * f_m, tau / 6.0 * f_r])
-    d = sig - ta
-    th = tb - sig
-    return (np.cos(d)[:, None, None], np.sin(d)[:, None, None], np.sin(th), np.cos(th), w,
-            _phi(tb - ta))
-
-
-def _piece_sensitivity(weights, P_l, P_m, P_r, G):
-    """dS(t_b) contributed by the thrust integrals of one jump-free piece, for dlambda(t_a)=G;
-    ``weights``: :func:`_piece_weights` of the piece.
-
-    Returns (6, 6): rows [dR; dV] at the piece end, columns d lambda_0.
-    """
-    cd, sd, sth, cth, w = weights[:5]
-    Pp = np.concatenate([P_l, P_m, P_r])
-    pn = np.sqrt(np.einsum("ij,ij->i", Pp, Pp))
-    u = Pp / pn[:, None]
-    # w f / |P| (I - u u^T) dP,  dP = cos(sig - ta) G_top + sin(sig - ta) G_bot
-    dP = cd * G[None, :3, :] + sd * G[None, 3:, :]
-    proj = dP - u[:, :, None] * np.einsum("pk,pkj->pj", u, dP)[:, None, :]
-    contrib = (w / pn)[:, None, None] * proj
-    dR = np.einsum("p,pij->ij", sth, contrib)
-    dV = np.einsum("p,pij->ij", cth, contrib)
-    return np.vstack([dR, dV])
-
-
-def _pieces(seg):
-    """Jump-free pieces [(a, b, weights)] of ``seg`` (cached on it: the inner Newton
-    evaluates the Jacobian on the same nodes for every lambda_0)."""
-    c = getattr(seg, "_pieces", None)
-    if c is not None:
-        return c
-    t, tau = seg.t, seg.tau
+@njit
+def _sweep(t, tau, f_l, f_m, f_r, P, P_mid, k_co, DR, DV, DP):
+    """dS_f / d lambda_0, d lambda_f / d lambda_0 (Theta blocks of A12) and dS(t_co-) /
+    d lambda_0 (zeros without a cutoff ahead, k_co < 0); at t_co the jump of A10-A11,
+    dW(t_co+) = dW(t_co-) - d(pi 1_R)/dU dU(t_co-), with its partials DR, DV, DP (3x3)."""
     N = t.size
-    f_l, f_r, f_m = seg.f[:-1], seg.f_end, seg.f_mid
-    bounds = [(0, N - 1)] if seg.k_co is None else [(0, seg.k_co), (seg.k_co, N - 1)]
-    out = []
-    for a, b in bounds:
-        isl = slice(a, b)
-        out.append((a, b, _piece_weights(t[a:b + 1], tau[isl], f_l[isl], f_m[isl],
-                                         f_r[isl])))
-    seg._pieces = out
-    return out
+    dS = np.zeros((6, 6))
+    G = np.eye(6)
+    dS_co = np.zeros((6, 6))
+    if k_co < 0:
+        _piece(t, tau, f_l, f_m, f_r, P, P_mid, 0, N - 1, G, dS)
+        return dS, G, dS_co
+    _piece(t, tau, f_l, f_m, f_r, P, P_mid, 0, k_co, G, dS)
+    dS_co[:, :] = dS
+    d = DR @ dS[:3] + DV @ dS[3:] + DP @ G[:3]
+    G[3:] -= d
+    _piece(t, tau, f_l, f_m, f_r, P, P_mid, k_co, N - 1, G, dS)
+    return dS, G, dS_co
 
 
 def sensitivities(seg, traj, jump=None, want_co=False):
     """dS_f / d lambda_0 and d lambda_f / d lambda_0 (the Theta blocks of A12); with
     ``want_co`` also dS(t_co-) / d lambda_0 (None when there is no cutoff ahead)."""
-    dS = np.zeros((6, 6))
-    G = np.eye(6)
-    dS_co = None
-    for ip, (a, b, wts) in enumerate(_pieces(seg)):
-        if ip == 1:
-            dS_co = dS.copy()
-            # A10-A11: dW(t_co+) = dW(t_co-) - d(pi 1_R)/dU dU(t_co-)
-            k = seg.k_co
-            DR, DV, DP = jump.partials(traj.R[k], traj.V[k], traj.P[k])
-            dpi1r = DR @ dS[:3] + DV @ dS[3:] + DP @ G[:3]
-            G = G.copy()
-            G[3:] -= dpi1r
-        isl = slice(a, b)
-        Pn = traj.P[a:b + 1]
-        sens = _piece_sensitivity(wts, Pn[:-1], traj.P_mid[isl], Pn[1:], G)
-        ph = wts[5]
-        dS = ph @ dS + sens
-        G = ph @ G
+    k = seg.k_co
+    if k is None:
+        DR = DV = DP = _Z3
+    else:
+        DR, DV, DP = jump.partials(traj.R[k], traj.V[k], traj.P[k])
+    dS, G, dS_co = _sweep(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, traj.P, traj.P_mid,
+                          -1 if k is None else k, DR, DV, DP)
     if want_co:
-        return dS, G, dS_co
+        return dS, G, None if k is None else dS_co
     return dS, G
+
+
+_Z3 = np.zeros((3, 3))
 
 
 def jacobian(seg, traj, nv, jump=None, with_cutoff=False):
