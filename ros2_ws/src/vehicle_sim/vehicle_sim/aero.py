@@ -18,7 +18,6 @@ The X-33 numbers are engineering estimates (config/aero_x33.yaml, docs/MODELS.md
 """
 from __future__ import annotations
 
-import bisect
 import math
 import os
 from dataclasses import dataclass
@@ -27,6 +26,8 @@ from typing import Any, NamedTuple
 import numpy as np
 import yaml
 from scipy.interpolate import CubicSpline
+
+from .jit import njit
 
 __all__ = ["AeroCoefficients", "AeroConfigError", "AeroModel", "ScaledAero", "default_aero",
            "eq46", "eq46_partials", "load_aero", "mach_cubic_slopes", "mach_cubics"]
@@ -83,8 +84,15 @@ def mach_cubics(x, r):
 def mach_cubic_slopes(x, r, inside):
     """d/dM of :func:`mach_cubics` (``inside`` = 0/1 or a boolean mask: 0 beyond the table,
     where the coefficients are held)."""
-    return tuple((r[k + 2] + x * (2.0 * r[k + 1] + 3.0 * x * r[k])) * inside
-                 for k in range(0, 36, 4))
+    return ((r[2] + x * (2.0 * r[1] + 3.0 * x * r[0])) * inside,
+            (r[6] + x * (2.0 * r[5] + 3.0 * x * r[4])) * inside,
+            (r[10] + x * (2.0 * r[9] + 3.0 * x * r[8])) * inside,
+            (r[14] + x * (2.0 * r[13] + 3.0 * x * r[12])) * inside,
+            (r[18] + x * (2.0 * r[17] + 3.0 * x * r[16])) * inside,
+            (r[22] + x * (2.0 * r[21] + 3.0 * x * r[20])) * inside,
+            (r[26] + x * (2.0 * r[25] + 3.0 * x * r[24])) * inside,
+            (r[30] + x * (2.0 * r[29] + 3.0 * x * r[28])) * inside,
+            (r[34] + x * (2.0 * r[33] + 3.0 * x * r[32])) * inside)
 
 
 def eq46(alpha, v, hc):
@@ -113,6 +121,53 @@ def eq46_partials(alpha, v, d, hc, h_in):
     return dCN_da, dCN_dM, dCA_da, dCA_dM, dCA_dh
 
 
+_mach_cubics = njit(mach_cubics)
+_mach_cubic_slopes = njit(mach_cubic_slopes)
+_eq46 = njit(eq46)
+_eq46_partials = njit(eq46_partials)
+
+
+@njit
+def aero_point(alpha, mach, h, breaks, flat, h_min, h_max):
+    """(C_N, C_A, dCN/dalpha, dCN/dM, dCA/dalpha, dCA/dM, dCA/dh) at one (alpha, mach >= 0,
+    h): the Mach interval of the clamped spline (``breaks``, ``flat`` (n-1, 36): the 9 cubics
+    per interval, :class:`AeroModel`), held beyond the table, and :func:`mach_cubics`,
+    :func:`eq46`, :func:`eq46_partials` (compiled from the same source). The one evaluation
+    of the model, for the float paths and the vectorised one alike."""
+    nint = flat.shape[0]
+    if mach >= breaks[nint]:
+        x, i, inside = breaks[nint] - breaks[nint - 1], nint - 1, 0.0
+    elif mach <= breaks[0]:
+        x, i, inside = 0.0, 0, 0.0
+    else:
+        i = np.searchsorted(breaks, mach, side="right") - 1
+        x, inside = mach - breaks[i], 1.0
+    row = flat[i]
+    v = _mach_cubics(x, row)
+    d = _mach_cubic_slopes(x, row, inside)
+    if h < h_min:
+        hc, h_in = h_min, 0.0
+    elif h > h_max:
+        hc, h_in = h_max, 0.0
+    else:
+        hc, h_in = h, 1.0
+    CN, CA = _eq46(alpha, v, hc)
+    dCN_da, dCN_dM, dCA_da, dCA_dM, dCA_dh = _eq46_partials(alpha, v, d, hc, h_in)
+    return CN, CA, dCN_da, dCN_dM, dCA_da, dCA_dM, dCA_dh
+
+
+@njit
+def _aero_many(alpha, mach, h, breaks, flat, h_min, h_max):
+    """:func:`aero_point` at every entry of the 1-D arrays: (7, n)."""
+    n = alpha.size
+    out = np.empty((7, n))
+    for k in range(n):
+        c = aero_point(alpha[k], mach[k], h[k], breaks, flat, h_min, h_max)
+        for j in range(7):
+            out[j, k] = c[j]
+    return out
+
+
 class AeroModel:
     """Eq. 46 aerodynamic model: ``coefficients(alpha, mach, h)`` (vectorised, validated) and
     the float fast paths ``coefficients_scalar`` / ``cn_ca_scalar`` (RK4 right-hand side). All
@@ -136,29 +191,22 @@ class AeroModel:
         c = spline.c  # (4, n-1, 9): highest power first, in (M - M_i)
         self.mach_min, self.mach_max = float(m[0]), float(m[-1])
         self.h_min, self.h_max = float(table.h_range[0]), float(table.h_range[1])
-        self._breaks = [float(x) for x in m]
-        self._breaks_arr = np.array(self._breaks)
-        self._nint = len(m) - 1
-        # per interval: the 9 cubics flattened (c3, c2, c1, c0 each), as floats and as a
-        # (36, n-1) array for the vectorised path
-        self._flat = [tuple(float(c[p, i, j]) for j in range(9) for p in range(4))
-                      for i in range(self._nint)]
-        self._flat_arr = np.array(self._flat).T.copy()
-        self._end_x = self._breaks[-1] - self._breaks[-2]
+        self._breaks = np.array([float(x) for x in m])
+        # per interval: the 9 cubics flattened (c3, c2, c1, c0 each), (n-1, 36)
+        nint = len(m) - 1
+        self._flat = np.array([[float(c[p, i, j]) for j in range(9) for p in range(4)]
+                               for i in range(nint)])
 
     # -- Mach-dependent coefficients --------------------------------------------------------
-    def _mach_rows(self, mach):
-        """(x, rows, inside) for an array of Mach numbers >= 0 (held beyond the table)."""
-        M = np.asarray(mach, dtype=float)
-        Mc = np.clip(M, self.mach_min, self.mach_max)
-        i = np.clip(np.searchsorted(self._breaks_arr, Mc, side="right") - 1, 0, self._nint - 1)
-        x = Mc - self._breaks_arr[i]
-        inside = (M > self.mach_min) & (M < self.mach_max)
-        return x, self._flat_arr[:, i], inside
-
     def mach_coefficients(self, mach):
         """(values, d/dM) of the 9 Eq. 46 coefficient functions, shape (..., 9) each."""
-        x, r, inside = self._mach_rows(mach)
+        M = np.asarray(mach, dtype=float)
+        Mc = np.clip(M, self.mach_min, self.mach_max)
+        nint = self._flat.shape[0]
+        i = np.clip(np.searchsorted(self._breaks, Mc, side="right") - 1, 0, nint - 1)
+        x = Mc - self._breaks[i]
+        inside = (M > self.mach_min) & (M < self.mach_max)
+        r = self._flat[i].T
         return (np.stack(mach_cubics(x, r), axis=-1),
                 np.stack(mach_cubic_slopes(x, r, inside), axis=-1))
 
@@ -173,55 +221,24 @@ class AeroModel:
                 raise AeroConfigError(f"{name}: expected finite values")
         if np.any(M < 0.0):
             raise AeroConfigError("mach: expected values >= 0")
+        if a.ndim == 0 and M.ndim == 0 and hh.ndim == 0:
+            return AeroCoefficients(*self.coefficients_scalar(float(a), float(M), float(hh)))
         a, M, hh = np.broadcast_arrays(a, M, hh)
-        x, r, inside = self._mach_rows(M)
-        v = mach_cubics(x, r)
-        d = mach_cubic_slopes(x, r, inside)
-        hc = np.clip(hh, self.h_min, self.h_max)
-        h_in = (hh >= self.h_min) & (hh <= self.h_max)
-        CN, CA = eq46(a, v, hc)
-        dCN_da, dCN_dM, dCA_da, dCA_dM, dCA_dh = eq46_partials(a, v, d, hc, h_in)
-        out = AeroCoefficients(CN, CA, dCN_da, dCN_dM, dCA_da, dCA_dM, dCA_dh)
-        if a.ndim == 0:
-            return AeroCoefficients(*(float(x) for x in out))
-        return out
-
-    def _mach_row_scalar(self, mach: float):
-        """(x, row, inside) for one Mach number >= 0 (the scalar twin of ``_mach_rows``)."""
-        if mach >= self.mach_max:
-            return self._end_x, self._flat[self._nint - 1], False
-        if mach <= self.mach_min:
-            return 0.0, self._flat[0], False
-        i = bisect.bisect_right(self._breaks, mach) - 1
-        return mach - self._breaks[i], self._flat[i], True
+        out = _aero_many(np.ascontiguousarray(a).ravel(), np.ascontiguousarray(M).ravel(),
+                         np.ascontiguousarray(hh).ravel(), self._breaks, self._flat,
+                         self.h_min, self.h_max).reshape((7,) + a.shape)
+        return AeroCoefficients(*out)
 
     def cn_ca_scalar(self, alpha: float, mach: float, h: float) -> tuple[float, float]:
-        """(C_N, C_A) only, floats (the RK4 right-hand side needs no partials); bit-identical
-        to :meth:`coefficients` (no validation: mach >= 0, finite inputs)."""
-        if mach >= self.mach_max:      # _mach_row_scalar, inlined (hot path)
-            x, row = self._end_x, self._flat[self._nint - 1]
-        elif mach <= self.mach_min:
-            x, row = 0.0, self._flat[0]
-        else:
-            i = bisect.bisect_right(self._breaks, mach) - 1
-            x, row = mach - self._breaks[i], self._flat[i]
-        hc = self.h_min if h < self.h_min else (self.h_max if h > self.h_max else h)
-        return eq46(alpha, mach_cubics(x, row), hc)
+        """(C_N, C_A) only, floats; bit-identical to :meth:`coefficients` (no validation:
+        mach >= 0, finite inputs)."""
+        c = aero_point(alpha, mach, h, self._breaks, self._flat, self.h_min, self.h_max)
+        return c[0], c[1]
 
     def coefficients_scalar(self, alpha: float, mach: float, h: float) -> tuple:
         """Float fast path of :meth:`coefficients` (no validation; mach >= 0, finite inputs);
         bit-identical to it."""
-        x, row, inside = self._mach_row_scalar(mach)
-        v = mach_cubics(x, row)
-        d = mach_cubic_slopes(x, row, inside)
-        if h < self.h_min:
-            hc, h_in = self.h_min, False
-        elif h > self.h_max:
-            hc, h_in = self.h_max, False
-        else:
-            hc, h_in = h, True
-        CN, CA = eq46(alpha, v, hc)
-        return (CN, CA) + eq46_partials(alpha, v, d, hc, h_in)
+        return aero_point(alpha, mach, h, self._breaks, self._flat, self.h_min, self.h_max)
 
 
 class ScaledAero:

@@ -28,12 +28,13 @@ boundary uses its own layer), which is harmless for integration.
 """
 from __future__ import annotations
 
-import bisect
 import math
 from typing import NamedTuple
 
 import numpy as np
 from ambiance import Atmosphere as _Ambiance
+
+from .jit import njit
 
 __all__ = ["Atmosphere", "AtmosphereError", "us76", "us76_scalar", "us76_reference",
            "H_FLOOR", "H_CEILING", "R_AIR", "KAPPA"]
@@ -112,39 +113,59 @@ def _build():
 _LEFTS, _WIDTHS, _COEF, _CEIL = _build()
 _LEFTS_ARR = np.array(_LEFTS)
 _WIDTHS_ARR = np.array(_WIDTHS)
-_COEF_ROWS = [tuple(float(c) for c in row) for row in _COEF]
-_P_C, _RHO_C, _A_C, _HS_C = _CEIL
-_NCELL = len(_LEFTS)
+_CEIL_ARR = np.array(_CEIL)
 
 
 def us76_scalar(h: float) -> tuple[float, float, float, float, float, float]:
     """Fast scalar path: (rho, p, a, drho_dh, dp_dh, da_dh) at geometric altitude h [m].
 
-    Used in the RK4 right-hand side; same numbers as :func:`us76`.
+    Used in the RK4 right-hand side; same numbers as :func:`us76` (both evaluate
+    :func:`us76_point`).
     """
     if not (h >= H_FLOOR):  # also catches NaN
         raise AtmosphereError(
             f"altitude: {h!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
+    return us76_point(h, _LEFTS_ARR, _WIDTHS_ARR, _COEF, _CEIL_ARR)
+
+
+@njit
+def us76_point(h, lefts, widths, coef, ceil):
+    """(rho, p, a, drho_dh, dp_dh, da_dh) at one geometric altitude h >= H_FLOOR [m] from the
+    cell table (``lefts``, ``widths``, ``coef`` of the Hermite cubics of ln p, ln rho, a) and
+    the isothermal continuation above the ceiling (``ceil`` = p, rho, a, scale height there).
+    The one evaluation of the model (compiled: the guidance core calls it from its kernels)."""
     if h > H_CEILING:
-        e = math.exp(-(h - H_CEILING) / _HS_C)
-        p = _P_C * e
-        rho = _RHO_C * e
-        return rho, p, _A_C, -rho / _HS_C, -p / _HS_C, 0.0
-    i = bisect.bisect_right(_LEFTS, h) - 1
-    if i >= _NCELL:
-        i = _NCELL - 1
-    w = _WIDTHS[i]
-    s = (h - _LEFTS[i]) / w
-    (p0, p1, p2, p3, r0, r1, r2, r3, a0, a1, a2, a3) = _COEF_ROWS[i]
-    lnp = p0 + s * (p1 + s * (p2 + s * p3))
-    dlnp = (p1 + s * (2.0 * p2 + 3.0 * s * p3)) / w
-    lnr = r0 + s * (r1 + s * (r2 + s * r3))
-    dlnr = (r1 + s * (2.0 * r2 + 3.0 * s * r3)) / w
-    a = a0 + s * (a1 + s * (a2 + s * a3))
-    da = (a1 + s * (2.0 * a2 + 3.0 * s * a3)) / w
+        e = math.exp(-(h - H_CEILING) / ceil[3])
+        p = ceil[0] * e
+        rho = ceil[1] * e
+        return rho, p, ceil[2], -rho / ceil[3], -p / ceil[3], 0.0
+    i = np.searchsorted(lefts, h, side="right") - 1
+    if i >= lefts.size:
+        i = lefts.size - 1
+    w = widths[i]
+    s = (h - lefts[i]) / w
+    c = coef[i]
+    lnp = c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+    dlnp = (c[1] + s * (2.0 * c[2] + 3.0 * s * c[3])) / w
+    lnr = c[4] + s * (c[5] + s * (c[6] + s * c[7]))
+    dlnr = (c[5] + s * (2.0 * c[6] + 3.0 * s * c[7])) / w
+    a = c[8] + s * (c[9] + s * (c[10] + s * c[11]))
+    da = (c[9] + s * (2.0 * c[10] + 3.0 * s * c[11])) / w
     p = math.exp(lnp)
     rho = math.exp(lnr)
     return rho, p, a, rho * dlnr, p * dlnp, da
+
+
+@njit
+def _us76_many(h, lefts, widths, coef, ceil):
+    """:func:`us76_point` at every entry of the 1-D array h: six arrays."""
+    n = h.size
+    out = np.empty((6, n))
+    for k in range(n):
+        v = us76_point(h[k], lefts, widths, coef, ceil)
+        for j in range(6):
+            out[j, k] = v[j]
+    return out
 
 
 def us76(h) -> Atmosphere:
@@ -161,33 +182,9 @@ def us76(h) -> Atmosphere:
         v = arr[bad | np.isinf(arr)].flat[0]
         raise AtmosphereError(
             f"altitude: {v!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
-    high = arr > H_CEILING
-    hc = np.minimum(arr, H_CEILING)
-    i = np.clip(np.searchsorted(_LEFTS_ARR, hc, side="right") - 1, 0, _NCELL - 1)
-    w = _WIDTHS_ARR[i]
-    s = (hc - _LEFTS_ARR[i]) / w
-    c = _COEF[i]
-
-    def cubic(j):
-        v = c[..., j] + s * (c[..., j + 1] + s * (c[..., j + 2] + s * c[..., j + 3]))
-        d = (c[..., j + 1] + s * (2.0 * c[..., j + 2] + 3.0 * s * c[..., j + 3])) / w
-        return v, d
-
-    lnp, dlnp = cubic(0)
-    lnr, dlnr = cubic(4)
-    a, da = cubic(8)
-    p = np.exp(lnp)
-    rho = np.exp(lnr)
-    dp, drho = p * dlnp, rho * dlnr
-    if high.any():
-        e = np.exp(-(arr[high] - H_CEILING) / _HS_C)
-        p[high] = _P_C * e
-        rho[high] = _RHO_C * e
-        dp[high] = -p[high] / _HS_C
-        drho[high] = -rho[high] / _HS_C
-        a[high] = _A_C
-        da[high] = 0.0
-    return Atmosphere(rho, p, a, drho, dp, da)
+    out = _us76_many(np.ascontiguousarray(arr).ravel(), _LEFTS_ARR, _WIDTHS_ARR, _COEF,
+                     _CEIL_ARR).reshape((6,) + arr.shape)
+    return Atmosphere(*out)
 
 
 def us76_reference(h) -> Atmosphere:
