@@ -65,25 +65,23 @@ def test_row_cross_product_is_numpy_cross():
     assert np.array_equal(_cross(a, b), np.cross(a, b))
 
 
-def test_rl10_pressure_slope_on_demand():
-    """The value alone first, then the slope at the same altitude: the US76 pressure
-    gradient (central difference over +-1 m) away from the layer boundaries, the blended
-    slope of continuous_slopes within KINK_BLEND_M of one (20.063 km)."""
+def test_rl10_pressure_term_and_slope():
+    """The exit-pressure term A_e2 p(h) / W_bar, and its slope: the US76 pressure gradient
+    (central difference over +-1 m) away from the layer boundaries, the blended slope of
+    continuous_slopes within KINK_BLEND_M of one (20.063 km)."""
     veh, sc, nv = fx.units()
     terms = CollocationTerms(veh, sc, nv, True, "inverse-square", "none", 1e-4, 8, 10, 0.3)
     f = veh.Ae2 / sc.W
     for h in (15e3, 20.03e3, 26e3):
-        v, s = terms.p_rl10(h / sc.r, False)
-        assert s is None and v == f * us76(h).p
-        v2, s2 = terms.p_rl10(h / sc.r)
-        assert v2 == v
+        v, s = terms.p_rl10(h / sc.r)
+        assert v == f * us76(h).p
         if h == 20.03e3:
             blended = continuous_slopes(np.array([h]), us76(np.array([h])))[1][0]
-            assert s2 == f * blended * sc.r
-            assert s2 != f * us76(h).dp_dh * sc.r            # the blend is active here
+            assert s == f * blended * sc.r
+            assert s != f * us76(h).dp_dh * sc.r            # the blend is active here
         else:
             fd = f * (us76(h + 1.0).p - us76(h - 1.0).p) / 2.0 * sc.r
-            assert s2 == pytest.approx(fd, rel=1e-7)
+            assert s == pytest.approx(fd, rel=1e-7)
 
 
 def test_inf_norm():

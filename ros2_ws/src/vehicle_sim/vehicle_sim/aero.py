@@ -229,6 +229,11 @@ class AeroModel:
                          self.h_min, self.h_max).reshape((7,) + a.shape)
         return AeroCoefficients(*out)
 
+    def tables(self) -> tuple:
+        """The arguments of :func:`aero_point` after (alpha, mach, h), and the C_N and C_A
+        scale factors (1, 1): the model for compiled loops (``dynamics.aero_state``)."""
+        return self._breaks, self._flat, self.h_min, self.h_max, 1.0, 1.0
+
     def cn_ca_scalar(self, alpha: float, mach: float, h: float) -> tuple[float, float]:
         """(C_N, C_A) only, floats; bit-identical to :meth:`coefficients` (no validation:
         mach >= 0, finite inputs)."""
@@ -264,6 +269,11 @@ class ScaledAero:
         CN, CA, dn_a, dn_m, da_a, da_m, da_h = c
         return AeroCoefficients(kn * CN, ka * CA, kn * dn_a, kn * dn_m, ka * da_a, ka * da_m,
                                 ka * da_h)
+
+    def tables(self) -> tuple:
+        """:meth:`AeroModel.tables` of the base model with this model's factors."""
+        t = self.base.tables()
+        return t[:4] + (self.cn_scale * t[4], self.ca_scale * t[5])
 
     def coefficients(self, alpha, mach, h) -> AeroCoefficients:
         """Scaled :meth:`AeroModel.coefficients`."""

@@ -36,7 +36,8 @@ from ambiance import Atmosphere as _Ambiance
 
 from .jit import njit
 
-__all__ = ["Atmosphere", "AtmosphereError", "us76", "us76_scalar", "us76_reference",
+__all__ = ["Atmosphere", "AtmosphereError", "TABLE", "us76", "us76_point", "us76_scalar",
+           "us76_reference",
            "H_FLOOR", "H_CEILING", "R_AIR", "KAPPA"]
 
 
@@ -114,6 +115,8 @@ _LEFTS, _WIDTHS, _COEF, _CEIL = _build()
 _LEFTS_ARR = np.array(_LEFTS)
 _WIDTHS_ARR = np.array(_WIDTHS)
 _CEIL_ARR = np.array(_CEIL)
+# the tables of us76_point (cell left edges and widths, cubic coefficients, ceiling values)
+TABLE = (_LEFTS_ARR, _WIDTHS_ARR, _COEF, _CEIL_ARR)
 
 
 def us76_scalar(h: float) -> tuple[float, float, float, float, float, float]:

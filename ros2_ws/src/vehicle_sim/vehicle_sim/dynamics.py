@@ -23,9 +23,9 @@ The thrust dispersion factor of the case multiplies T1_vac and T2_vac (and the m
 ``case.mass_flow_scales``). The case's optional dispersion hooks (all 1 by default, see
 :mod:`vehicle_sim.cases`): ``isp_factor`` divides the mass flows, ``ca_scale`` / ``cn_scale``
 scale C_A / C_N (:class:`~vehicle_sim.aero.ScaledAero`), ``density_scale`` multiplies rho in q.
-The force assembly (V_r, q, M, alpha, A, N, 1_n) is written once, :func:`eq45`, and run on
-floats by ``Dynamics.rhs`` and on arrays by ``aero_forces`` (vectorised, for the guidance core;
-nominal model).
+The force assembly (V_r, q, M, alpha, A, N, 1_n) is written once, :func:`eq45_air` and
+:func:`eq45_forces`, run on floats by ``Dynamics.rhs`` and compiled over arrays by
+``aero_state`` / ``aero_forces`` (vectorised, for the guidance core; nominal model).
 """
 from __future__ import annotations
 
@@ -36,13 +36,15 @@ from typing import NamedTuple
 import numpy as np
 
 from . import gravity as _gravity
-from .aero import AeroModel, ScaledAero, default_aero
-from .atmosphere import us76, us76_scalar
+from .aero import AeroCoefficients, AeroModel, ScaledAero, aero_point, default_aero
+from .atmosphere import (H_FLOOR, TABLE, Atmosphere, AtmosphereError, us76_point,
+                         us76_scalar)
 from .cases import CaseConfig, case as _case
+from .jit import njit
 from .winds import WindModel, make_wind
 
 __all__ = ["DynamicsError", "DynamicsOptions", "Dynamics", "AeroForces", "aero_forces",
-           "eq45", "Aux"]
+           "aero_state", "eq45_air", "eq45_forces", "Aux"]
 
 
 class DynamicsError(ValueError):
@@ -103,40 +105,43 @@ class AeroForces(NamedTuple):
     V_r: np.ndarray               # air-relative velocity [m/s]
 
 
-def eq45(x, y, z, vx, vy, vz, w, om, bx, by, bz, half_rho, a_s, h, S, cn_ca, xp):
-    """Eqs. 43-45 at position (x, y, z), inertial velocity (vx, vy, vz), wind ``w`` = (wx, wy,
-    wz), Earth rate ``om`` = (ox, oy, oz) and unit body axis (bx, by, bz): the one
-    implementation of the force assembly, for floats (``xp = math``, the RK4 right-hand side)
-    and arrays (``xp = numpy``, :func:`aero_forces`) alike: same operations, same order, no
-    branches (masks are 0/1 factors); the two differ only where ``math.atan2`` and
-    ``np.arctan2`` round differently (an ulp).
+def eq45_air(x, y, z, vx, vy, vz, wx, wy, wz, ox, oy, oz, bx, by, bz, half_rho, a_s):
+    """The air-relative part of Eqs. 43-45 at position (x, y, z), inertial velocity (vx, vy,
+    vz), wind (wx, wy, wz), Earth rate (ox, oy, oz) and unit body axis (bx, by, bz), floats:
+    V_r = V - omega_e x R - V_w, q = half_rho |V_r|^2 (``half_rho`` = rho/2 times any density
+    factor), M = |V_r| / a_s and alpha = angle(1_b, V_r). No branches (masks are 0/1
+    factors). Returns (cx, cy, cz, sin alpha, alpha, mach, q, rx, ry, rz): c = cos(alpha) 1_b
+    - 1_Vr = 1_b x (1_b x 1_Vr), |c| = sin(alpha); V_r = (rx, ry, rz).
 
-    ``half_rho`` = rho/2 (times any density factor); ``cn_ca(alpha, mach, h) -> (C_N, C_A)``.
-    Returns (A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz): 1_n = (nx, ny, nz) is the unit
-    normal-force direction unit(cos(alpha) 1_b - 1_Vr) (zero where undefined: V_r = 0 or
-    alpha = 0, where N is 0 too), V_r = (rx, ry, rz) = V - omega_e x R - V_w. The force on the
-    vehicle is -A 1_b + N 1_n.
-    """
-    ox, oy, oz = om
-    wx, wy, wz = w
+    The one implementation: the truth's RK4 right-hand side runs it as Python, the
+    vectorised :func:`aero_state` compiled (the same IEEE operations, bit for bit)."""
     rx = vx - (oy * z - oz * y) - wx
     ry = vy - (oz * x - ox * z) - wy
     rz = vz - (ox * y - oy * x) - wz
     vr2 = rx * rx + ry * ry + rz * rz
-    vr = xp.sqrt(vr2)
+    vr = math.sqrt(vr2)
     safe = vr + (vr2 <= 0.0)                      # vr, or 1 where V_r = 0 (then u = 0)
     ux, uy, uz = rx / safe, ry / safe, rz / safe
     c = bx * ux + by * uy + bz * uz               # cos(alpha)
     cx, cy, cz = c * bx - ux, c * by - uy, c * bz - uz   # 1_b x (1_b x 1_Vr)
-    sa = xp.sqrt(cx * cx + cy * cy + cz * cz)     # sin(alpha)
-    alpha = xp.atan2(sa, c) * (vr2 > 0.0)
+    sa = math.sqrt(cx * cx + cy * cy + cz * cz)   # sin(alpha)
+    alpha = math.atan2(sa, c) * (vr2 > 0.0)
     q = half_rho * vr2
     mach = vr / a_s
-    CN, CA = cn_ca(alpha, mach, h)
-    qS = q * S
+    return cx, cy, cz, sa, alpha, mach, q, rx, ry, rz
+
+
+def eq45_forces(qS, CN, CA, cx, cy, cz, sa):
+    """A = q S C_A, N = q S C_N and 1_n = c / |c| (zero where undefined: V_r = 0 or alpha = 0,
+    where N is 0 too) from :func:`eq45_air`'s c and sin(alpha): (A, N, nx, ny, nz). The force
+    on the vehicle is -A 1_b + N 1_n."""
     ok = sa > 1e-14
     inv = ok / (sa + (sa <= 1e-14))
-    return (qS * CA, qS * CN * ok, cx * inv, cy * inv, cz * inv, alpha, mach, q, rx, ry, rz)
+    return qS * CA, qS * CN * ok, cx * inv, cy * inv, cz * inv
+
+
+_eq45_air = njit(eq45_air)
+_eq45_forces = njit(eq45_forces)
 
 
 class Dynamics:
@@ -186,10 +191,13 @@ class Dynamics:
             if opt.pressure:
                 p = p_a
             if opt.aero:
-                A, N, nx, ny, nz, alpha, mach, q, _, _, _ = eq45(
-                    x, y, z, vx, vy, vz, self.wind.velocity_scalar(x, y, z, t), self._om,
-                    bx, by, bz, self._half_rho_k * rho, a_s, h, veh.S, self.aero.cn_ca_scalar,
-                    math)
+                wx, wy, wz = self.wind.velocity_scalar(x, y, z, t)
+                ox, oy, oz = self._om
+                cx, cy, cz, sa, alpha, mach, q, _, _, _ = eq45_air(
+                    x, y, z, vx, vy, vz, wx, wy, wz, ox, oy, oz, bx, by, bz,
+                    self._half_rho_k * rho, a_s)
+                CN, CA = self.aero.cn_ca_scalar(alpha, mach, h)
+                A, N, nx, ny, nz = eq45_forces(q * veh.S, CN, CA, cx, cy, cz, sa)
         if rl10_on:
             T2 = self.T2 - veh.Ae2 * p
             md2 = self.mdot2
@@ -219,6 +227,16 @@ def aero_forces(R, V, body_axis, t, vehicle, aero: AeroModel | None = None,
     Returns A, N, 1_n, alpha, mach, q, V_r (see :class:`AeroForces`); the force on the vehicle
     is -A 1_b + N 1_n.
     """
+    return aero_state(R, V, body_axis, t, vehicle, aero, wind)[0]
+
+
+def aero_state(R, V, body_axis, t, vehicle, aero: AeroModel | None = None,
+               wind: WindModel | None = None):
+    """(:class:`AeroForces`, :class:`~vehicle_sim.aero.AeroCoefficients`,
+    :class:`~vehicle_sim.atmosphere.Atmosphere`) at the states: :func:`aero_forces` with the
+    Eq. 46 coefficients and their partials and the US76 atmosphere it used (the guidance's
+    collocation gradients need all three). One compiled loop over the states (US76, Eq. 45
+    and Eq. 46 point evaluations, the same as the truth's RK4 right-hand side)."""
     aero = aero if aero is not None else default_aero()
     R = np.asarray(R, dtype=float)
     V = np.asarray(V, dtype=float)
@@ -231,17 +249,55 @@ def aero_forces(R, V, body_axis, t, vehicle, aero: AeroModel | None = None,
     if np.any(bn < 1e-9):
         raise DynamicsError("body_axis: expected a non-zero vector")
     b = b / bn
-    x, y, z = R[..., 0], R[..., 1], R[..., 2]
-    h = np.sqrt(x * x + y * y + z * z) - vehicle.r_e      # as Dynamics.rhs
-    atm = us76(h)
     Vw = wind.velocity(R, t) if wind is not None else np.zeros(3)
     Vw = np.broadcast_to(Vw, R.shape)
-    A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz = eq45(
-        x, y, z, V[..., 0], V[..., 1], V[..., 2], (Vw[..., 0], Vw[..., 1], Vw[..., 2]),
-        vehicle.omega_vec, b[..., 0], b[..., 1], b[..., 2], 0.5 * atm.rho, atm.a, h,
-        vehicle.S, lambda al, M, hh: aero.coefficients(al, M, hh)[:2], np)
+    shape = R.shape[:-1]
+    flat = [np.ascontiguousarray(np.reshape(a, (-1, 3))) for a in (R, V, b, Vw)]
+    out = _aero_many(*flat, np.asarray(vehicle.omega_vec, dtype=float), float(vehicle.r_e),
+                     float(vehicle.S), *TABLE, *aero.tables())
+    h_min = float(out[0].min()) if out.shape[1] else 0.0
+    if not h_min >= H_FLOOR:
+        raise AtmosphereError(
+            f"altitude: {h_min!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
+    cols = [c.reshape(shape) for c in out]
+    h, atm, co = cols[0], Atmosphere(*cols[1:7]), AeroCoefficients(*cols[7:14])
+    A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz = cols[14:25]
+    del h
     Vr = np.stack((rx, ry, rz), axis=-1)
     one_n = np.stack((nx, ny, nz), axis=-1)
     if R.ndim == 1:
-        return AeroForces(float(A), float(N), one_n, float(alpha), float(mach), float(q), Vr)
-    return AeroForces(A, N, one_n, alpha, mach, q, Vr)
+        return (AeroForces(float(A), float(N), one_n, float(alpha), float(mach), float(q), Vr),
+                AeroCoefficients(*(float(c) for c in co)), Atmosphere(*(float(c) for c in atm)))
+    return AeroForces(A, N, one_n, alpha, mach, q, Vr), co, atm
+
+
+@njit
+def _aero_many(R, V, b, Vw, om, r_e, S, lefts, widths, coef, ceil, breaks, flat, h_min,
+               h_max, cn_scale, ca_scale):
+    """Per state (rows): h, the six US76 values, the seven Eq. 46 coefficients (scaled),
+    and (A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz) of Eq. 45: (25, n). A state below
+    the atmosphere's floor gets h only (the caller raises)."""
+    n = R.shape[0]
+    out = np.zeros((25, n))
+    for i in range(n):
+        x, y, z = R[i, 0], R[i, 1], R[i, 2]
+        h = np.sqrt(x * x + y * y + z * z) - r_e            # as Dynamics.rhs
+        out[0, i] = h
+        if not h >= H_FLOOR:
+            continue
+        atm = us76_point(h, lefts, widths, coef, ceil)
+        air = _eq45_air(x, y, z, V[i, 0], V[i, 1], V[i, 2], Vw[i, 0], Vw[i, 1], Vw[i, 2],
+                        om[0], om[1], om[2], b[i, 0], b[i, 1], b[i, 2], 0.5 * atm[0], atm[2])
+        cx, cy, cz, sa, alpha, mach, q, rx, ry, rz = air
+        c = aero_point(alpha, mach, h, breaks, flat, h_min, h_max)
+        CN, CA = cn_scale * c[0], ca_scale * c[1]
+        A, N, nx, ny, nz = _eq45_forces(q * S, CN, CA, cx, cy, cz, sa)
+        for j in range(6):
+            out[1 + j, i] = atm[j]
+        out[7, i], out[8, i] = CN, CA
+        out[9, i], out[10, i] = cn_scale * c[2], cn_scale * c[3]
+        out[11, i], out[12, i], out[13, i] = ca_scale * c[4], ca_scale * c[5], ca_scale * c[6]
+        res = (A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz)
+        for j in range(11):
+            out[14 + j, i] = res[j]
+    return out

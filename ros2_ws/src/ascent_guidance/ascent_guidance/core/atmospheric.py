@@ -6,7 +6,7 @@ the phase of interval i (so t_co and t_a nodes carry two values). Option (not in
 ``collocation='linear'``): the terms vary linearly between the two nodal values instead;
 the propagation stays closed form (:mod:`.vacuum`). Models are imported from
 vehicle_sim (never re-implemented): US76 atmosphere (rho, p, a and d/dh), the Eq. 46 aero
-coefficients with partials, the wind profile, the force assembly ``aero_forces`` (Eqs.
+coefficients with partials, the wind profile, the force assembly ``aero_state`` (Eqs.
 43-45) and the gravity model.
 
 With 1_b = 1_p (Eq. 17), P.N 1_n = 0 identically (1_n is normal to 1_b), so
@@ -38,48 +38,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from vehicle_sim import atmosphere as vs_atmosphere
 from vehicle_sim import gravity as vs_gravity
 from vehicle_sim.aero import ScaledAero, default_aero
-from vehicle_sim.atmosphere import us76
-from vehicle_sim.dynamics import aero_forces
+from vehicle_sim.dynamics import aero_state
 from vehicle_sim.winds import make_wind
 
 from .grid import monitor_points
+from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
+from .slopes import RL10Exit
 from .segments import PH_BOTH, PH_LIMIT
-
-
-# US76 layer boundaries with a lapse-rate change (geometric m) and the library ceiling: there
-# drho/dh, dp/dh and da/dh jump (da/dh by 100 %: 0 <-> -1.7e-3 1/s at 51.4 km). A node sitting
-# on such a boundary made the collocation terms a discontinuous function of the iterate and
-# the outer loop cycled (engine-out state at 50 s, case 1: a node at 51413 m, a 3-cycle in
-# q_R that never became stationary). Within KINK_BLEND_M of a boundary the slopes used by
-# q_R and the jump are blended towards the central secant over +-KINK_BLEND_M (weight
-# 1 - d / KINK_BLEND_M, d the distance to the boundary), so they are continuous in h;
-# farther away they are the analytic US76 slopes, unchanged.
-KINK_BLEND_M = 100.0
-_KINKS = np.array([vs_atmosphere._geometric(H) for H in vs_atmosphere._H_BASE[2:]]
-                  + [vs_atmosphere.H_CEILING])
-_KINKS_LIST = [float(k) for k in _KINKS]
-
-
-def continuous_slopes(h, atm):
-    """(drho/dh, dp/dh, da/dh) of ``atm = us76(h)``, blended near the layer boundaries
-    (see KINK_BLEND_M); h geometric altitude [m], array."""
-    h = np.asarray(h, dtype=float)
-    d = np.min(np.abs(h[..., None] - _KINKS), axis=-1)
-    near = d < KINK_BLEND_M
-    drho, dp, da = (np.array(atm.drho_dh, dtype=float), np.array(atm.dp_dh, dtype=float),
-                    np.array(atm.da_dh, dtype=float))
-    if not np.any(near):
-        return drho, dp, da
-    hn = h[near]
-    up, lo = us76(hn + KINK_BLEND_M), us76(hn - KINK_BLEND_M)
-    w = 1.0 - d[near] / KINK_BLEND_M
-    two = 2.0 * KINK_BLEND_M
-    for out, a_up, a_lo in ((drho, up.rho, lo.rho), (dp, up.p, lo.p), (da, up.a, lo.a)):
-        out[near] = w * (a_up - a_lo) / two + (1.0 - w) * out[near]
-    return drho, dp, da
 
 
 def _cross(a, b):
@@ -89,30 +56,6 @@ def _cross(a, b):
     b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
     return np.stack((a[1] * b2 - a[2] * b1, a[2] * b0 - a[0] * b2, a[0] * b1 - a[1] * b0),
                     axis=-1)
-
-
-class _LastCoefficients:
-    """Aero model proxy for :func:`vehicle_sim.dynamics.aero_forces` that keeps its last
-    ``coefficients`` call (inputs and full result, partials included), so that
-    :meth:`CollocationTerms.nodal` reuses the coefficients the force assembly has just
-    evaluated instead of evaluating the same model on the same inputs a second time."""
-
-    def __init__(self, aero):
-        self.aero, self.last = aero, None
-
-    def coefficients(self, alpha, mach, h):
-        out = self.aero.coefficients(alpha, mach, h)
-        self.last = (alpha, mach, h, out)
-        return out
-
-    def reuse(self, alpha, mach, h):
-        """The kept result if it was computed from these very inputs (``alpha``, ``mach``
-        the same arrays, ``h`` equal bit for bit), else a fresh evaluation."""
-        last = self.last
-        if (last is not None and last[0] is alpha and last[1] is mach
-                and np.array_equal(last[2], h)):
-            return last[3]
-        return self.aero.coefficients(alpha, mach, h)
 
 
 class NodalAtmos:
@@ -139,33 +82,10 @@ class CollocationTerms:
         self.linear = linear
         self.simpson = simpson
         self.k_start = None
-        self._p_rl10_last = None
         self._prefetched = None      # monitor forces evaluated with the nodes (nodal)
         self._monitor_pts = None     # (seg, traj, coll, points) of monitor_points
-        self._f_rl10 = vehicle.Ae2 / sc.W
-        self.p_rl10 = self._p_rl10 if atmosphere else None
-
-    # --- RL10 exit-pressure term for the jump (PAPER_NOTES 1) -------------------------------
-    def _p_rl10(self, h_nd, slope=True):
-        """(A_e2 p_a, d(A_e2 p_a)/dh) at the nondimensional altitude ``h_nd``; with
-        ``slope=False`` the slope is not computed (None unless already cached): the jump
-        multiplier itself (every residual of the inner Newton) needs only the value; the slope
-        is needed by the Jacobian only, which is evaluated at accepted iterates only (both
-        from the scalar US76 path, ~1 us, except within KINK_BLEND_M of a layer boundary)."""
-        # the jump and its partials (terminal.Jump) ask for the same altitude in turn (the
-        # residual, then the Jacobian at the same iterate): the last value is kept
-        h_nd = float(h_nd)
-        last = self._p_rl10_last
-        if last is None or last[0] != h_nd:
-            last = self._p_rl10_last = [h_nd, self._f_rl10 * us76(h_nd * self.sc.r).p, None]
-        if slope and last[2] is None:
-            h = h_nd * self.sc.r
-            if min(abs(h - k) for k in _KINKS_LIST) < KINK_BLEND_M:
-                dp = float(continuous_slopes(np.array([h]), us76(np.array([h])))[1][0])
-            else:        # continuous_slopes is the analytic slope there (its test, scalar)
-                dp = us76(h).dp_dh
-            last[2] = self._f_rl10 * dp * self.sc.r
-        return last[1], last[2]
+        # the RL10 exit-pressure term of the jump (PAPER_NOTES 1)
+        self.p_rl10 = RL10Exit(vehicle.Ae2 / sc.W, sc.r) if atmosphere else None
 
     # --- nodal values ---------------------------------------------------------------------
     def nodal(self, t_nd, R_nd, V_nd, P_nd, extra=None) -> NodalAtmos:
@@ -195,17 +115,14 @@ class CollocationTerms:
             return NodalAtmos(zn, z3, z3, z3, zn, zn, gc, GP, one_r)
         b = P_nd / np.linalg.norm(P_nd, axis=1, keepdims=True)
         t_si = float(t_nd[0] * sc.t)
-        rec = _LastCoefficients(self.aero)
         both = None
         if extra is not None and float(extra[0][0] * sc.t) == t_si:
-            both = self._with_extra(R, V, b, r, t_si, rec, extra)
+            both = self._with_extra(R, V, b, t_si, extra)
         if both is None:
-            af = aero_forces(R, V, b, t_si, veh, rec, self.wind)
-            h = r - veh.r_e
-            atm = us76(h)
-            co = rec.reuse(af.alpha, af.mach, h)
+            af, co, atm = aero_state(R, V, b, t_si, veh, self.aero, self.wind)
         else:
-            af, h, atm, co = both
+            af, co, atm = both
+        h = r - veh.r_e
         drho_dh, dp_dh, da_dh = continuous_slopes(h, atm)
         Vr = af.V_r
         s = np.linalg.norm(Vr, axis=1)
@@ -244,29 +161,25 @@ class CollocationTerms:
         self._monitor_pts = (seg, traj, coll, pts)
         return pts
 
-    def _with_extra(self, R, V, b, r, t_si, rec, extra):
+    def _with_extra(self, R, V, b, t_si, extra):
         """The model calls of :meth:`nodal` on its n points and the ``extra`` points at
-        once: (af, h, atm, coefficients) of the n points, the forces of the extra points
-        kept in ``_prefetched``; None if a model rejects an extra point (then the monitor
-        meets the same error in its own call, as without the prefetch)."""
+        once: (forces, coefficients, atmosphere) of the n points, the forces of the extra
+        points kept in ``_prefetched``; None if a model rejects an extra point (then the
+        monitor meets the same error in its own call, as without the prefetch)."""
         sc, veh = self.sc, self.vehicle
         n = R.shape[0]
         _, Rx_nd, Vx_nd, Px_nd = extra
-        Rx = Rx_nd * sc.r
-        rx = np.linalg.norm(Rx, axis=1)
         bx = Px_nd / np.linalg.norm(Px_nd, axis=1, keepdims=True)
         try:
-            af = aero_forces(np.concatenate([R, Rx]), np.concatenate([V, Vx_nd * sc.v]),
-                             np.concatenate([b, bx]), t_si, veh, rec, self.wind)
-            h = np.concatenate([r, rx]) - veh.r_e
-            atm = us76(h)
+            af, co, atm = aero_state(np.concatenate([R, Rx_nd * sc.r]),
+                                     np.concatenate([V, Vx_nd * sc.v]),
+                                     np.concatenate([b, bx]), t_si, veh, self.aero, self.wind)
         except ValueError:
             return None
-        co = rec.reuse(af.alpha, af.mach, h)
         self._prefetched = (t_si, Rx_nd, Vx_nd, Px_nd,
                             self._force_fields(af.A[n:], af.N[n:], af.one_n[n:], atm.p[n:]))
-        return (type(af)(*(x[:n] for x in af)), h[:n], type(atm)(*(x[:n] for x in atm)),
-                type(co)(*(x[:n] for x in co)))
+        return (type(af)(*(x[:n] for x in af)), type(co)(*(x[:n] for x in co)),
+                type(atm)(*(x[:n] for x in atm)))
 
     def forces(self, t_nd, R_nd, V_nd, P_nd):
         """(A, N 1_n, p_a) of :meth:`nodal` alone (atmosphere on), without the gradients and
@@ -281,10 +194,9 @@ class CollocationTerms:
             return pre[4]      # evaluated with the nodes (nodal, ``extra``)
         R = R_nd * sc.r
         V = V_nd * sc.v
-        r = np.linalg.norm(R, axis=1)
         b = P_nd / np.linalg.norm(P_nd, axis=1, keepdims=True)
-        af = aero_forces(R, V, b, t_si, veh, self.aero, self.wind)
-        return self._force_fields(af.A, af.N, af.one_n, us76(r - veh.r_e).p)
+        af, _, atm = aero_state(R, V, b, t_si, veh, self.aero, self.wind)
+        return self._force_fields(af.A, af.N, af.one_n, atm.p)
 
     def _force_fields(self, A, N, one_n, p):
         """(A, N 1_n, p_a) nondimensional from the SI axial and normal forces [N], the

@@ -64,6 +64,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 from .segments import PH_BOTH, PH_LIMIT
 from .vacuum import _K
 
@@ -164,9 +166,16 @@ def fractions(grid, ta: float, tb: float, n: int):
     extended as a constant outside its range); None (equal split) when degenerate."""
     if grid is None or n < 2 or not tb > ta:
         return None
-    edges, M = grid
+    fr = _fractions(grid[0], grid[1], float(ta), float(tb), n, ALPHA_FLOOR, EXPONENT)
+    return fr if fr.size else None
+
+
+@njit
+def _fractions(edges, M, ta, tb, n, floor, exponent):
+    """:func:`fractions` on the monitor (edges, M); an empty array when degenerate."""
     # edges strictly increasing (sample_monitor): the edges inside (ta, tb) are a slice
-    i0, i1 = np.searchsorted(edges, (ta, tb), side="right")
+    i0 = np.searchsorted(edges, ta, side="right")
+    i1 = np.searchsorted(edges, tb, side="right")
     if i1 > i0 and edges[i1 - 1] == tb:
         i1 -= 1
     x = np.empty(i1 - i0 + 2)
@@ -176,10 +185,11 @@ def fractions(grid, ta: float, tb: float, n: int):
     k = np.minimum(np.maximum(np.searchsorted(edges, mid, side="right") - 1, 0), M.size - 1)
     w = M[k]
     dx = x[1:] - x[:-1]
-    mean = float(w @ dx) / (tb - ta)
+    mean = np.sum(w * dx) / (tb - ta)
     if not mean > 0.0:
-        return None
-    c = np.concatenate([[0.0], np.cumsum((w + ALPHA_FLOOR * mean) ** EXPONENT * dx)])
+        return np.empty(0)
+    c = np.zeros(dx.size + 1)
+    c[1:] = np.cumsum((w + floor * mean) ** exponent * dx)
     fr = (np.interp(np.linspace(0.0, c[-1], n + 1), c, x) - ta) / (tb - ta)
     fr[0], fr[-1] = 0.0, 1.0
     return fr

@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 
 @dataclass
 class NewtonResult:
@@ -22,11 +24,25 @@ class NewtonResult:
     history: list
 
 
+@njit
 def _inf_norm(F) -> float:
     """max |F|, or inf unless every entry is finite (one reduction: a NaN or an infinite
     entry makes the maximum NaN or inf)."""
-    m = float(np.abs(F).max())
+    m = np.max(np.abs(F))
     return m if m < np.inf else np.inf
+
+
+@njit
+def newton_step(J, F, x, step_cap):
+    """(dx = -J^-1 F, the step length s <= 1 that caps |s dx| at step_cap max(|x|, 1),
+    whether dx is finite); a singular J raises numpy.linalg.LinAlgError."""
+    dx = -np.linalg.solve(J, F)
+    s = 1.0
+    cap = step_cap * max(np.sqrt(np.sum(x * x)), 1.0)
+    ndx = np.sqrt(np.sum(dx * dx))
+    if ndx > cap:
+        s = cap / ndx
+    return dx, s, np.all(np.isfinite(dx))
 
 
 def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
@@ -49,16 +65,12 @@ def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
             return NewtonResult(x, F, aux, it - 1, True, "converged", history)
         try:
             J = jac(x, aux)
-            dx = -np.linalg.solve(J, F)
+            dx, s, finite = newton_step(np.asarray(J, dtype=float), np.asarray(F, dtype=float),
+                                        x, step_cap)
         except (np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
             return NewtonResult(x, F, aux, it - 1, False, f"singular Jacobian: {exc}", history)
-        if not np.all(np.isfinite(dx)):
+        if not finite:
             return NewtonResult(x, F, aux, it - 1, False, "non-finite Newton step", history)
-        s = 1.0
-        cap = step_cap * max(np.linalg.norm(x), 1.0)
-        ndx = np.linalg.norm(dx)
-        if ndx > cap:
-            s = cap / ndx
         accepted = False
         for _ in range(max_halvings):
             xn = x + s * dx

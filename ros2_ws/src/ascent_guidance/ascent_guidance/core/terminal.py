@@ -24,6 +24,7 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 from .segments import PH_BOTH, PH_LIMIT
+from .slopes import MODEL, rl10_terms
 
 
 @njit
@@ -106,30 +107,55 @@ def jump_partials(R, V, P, T2, D2, dD2, m, lam_m, c2):
     return DR, DV, DP
 
 
+@njit
+def _rl10(R, jump, model):
+    """(A_e2 p_a, its d/dh) at the altitude of R for ``jump`` = :attr:`Jump.args`
+    (zeros in vacuum: A_e2 / W_bar given as 0)."""
+    f, rs = jump[4], jump[5]
+    if f == 0.0:
+        return 0.0, 0.0
+    kinks, blend, lefts, widths, coef, ceil = model
+    return rl10_terms(np.sqrt(_dot(R, R)) - 1.0, f, rs, kinks, blend, lefts, widths, coef,
+                      ceil)
+
+
+@njit
+def jump_at(R, V, P, jump, model):
+    """pi at the state (R, V, P) of t_co; ``jump`` = :attr:`Jump.args`, ``model`` =
+    :data:`.slopes.MODEL`."""
+    return jump_pi(R, V, P, jump[0], _rl10(R, jump, model)[0], jump[1], jump[2], jump[3])
+
+
+@njit
+def jump_partials_at(R, V, P, jump, model):
+    """:func:`jump_partials` at the state (R, V, P) of t_co (see :func:`jump_at`)."""
+    D2, dD2 = _rl10(R, jump, model)
+    return jump_partials(R, V, P, jump[0], D2, dD2, jump[1], jump[2], jump[3])
+
+
 class Jump:
     """Jump multiplier at t_co with lagged lambda_m (and exit-pressure term in the atmosphere).
 
-    ``p_rl10(h, slope=True) -> (A_e2 p_a, d(A_e2 p_a)/dh)`` nondimensional, or None in
-    vacuum; with ``slope=False`` the second entry may be None (the multiplier alone needs
-    only the value, :meth:`.atmospheric.CollocationTerms._p_rl10`).
+    ``p_rl10``: the exit-pressure term :class:`.slopes.RL10Exit` (``p_rl10(h) -> (A_e2 p_a,
+    d(A_e2 p_a)/dh)`` nondimensional), or None in vacuum. ``args``: (T2, m_co, lambda_m, c2,
+    A_e2 / W_bar, r_bar) for the compiled kernels (:func:`jump_at`, :func:`jump_partials_at`).
     """
 
     def __init__(self, nv, m_co: float, lam_m: float, p_rl10=None):
         self.nv, self.m, self.lam_m, self.p_rl10 = nv, m_co, lam_m, p_rl10
-
-    def _terms(self, R, slope=True):
-        if self.p_rl10 is None:
-            return 0.0, 0.0
-        return self.p_rl10(np.sqrt(R @ R) - 1.0, slope)
+        f, rs = (0.0, 1.0) if p_rl10 is None else p_rl10.args
+        self.args = (float(nv.T2), float(m_co), float(lam_m), float(nv.c2), f, rs)
 
     def __call__(self, R, V, P) -> float:
-        D2, _ = self._terms(R, slope=False)
-        return jump_pi(R, V, P, self.nv.T2, D2, self.m, self.lam_m, self.nv.c2)
+        return jump_at(_vec(R), _vec(V), _vec(P), self.args, MODEL)
 
     def partials(self, R, V, P):
         """d(pi 1_R)/dR, /dV, /dP (3x3 each), A11 with the corrected pi."""
-        D2, dD2 = self._terms(R)
-        return jump_partials(R, V, P, self.nv.T2, D2, dD2, self.m, self.lam_m, self.nv.c2)
+        return jump_partials_at(_vec(R), _vec(V), _vec(P), self.args, MODEL)
+
+
+def _vec(x):
+    return np.asarray(x, dtype=float)
 
 
 def lambda_m_nodes(nv, seg, traj, D_lr=None, D_f=0.0, PpV_f=0.0):

@@ -27,6 +27,8 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 from .segments import Segments
+from .slopes import MODEL
+from .terminal import jump_at
 
 
 @dataclass
@@ -53,28 +55,44 @@ def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory
     (Eqs. 35-38), or (p_V_l, p_V_r, q_V_l, q_V_r, q_R_l, q_R_r): values at the left and right
     end of each interval, varying linearly in between (``collocation='linear'``; with equal
     ends this is exactly Eqs. 35-38).
-    ``jump(R, V, P) -> pi``: the jump multiplier at t_co (Eq. 23 with the corrected pi).
+    ``jump``: the :class:`.terminal.Jump` at t_co (Eq. 23 with the corrected pi; None when
+    there is no cutoff ahead).
 
     All nodes at once: the costates are first propagated without the jump (Eqs. 28/36), the
     states of phase 1 give R(t_co), V(t_co) and pi, the jump's closed-form effect
     -i pi 1_R exp(-i (t - t_co)) is added for t >= t_co, and then the Simpson increments of
-    all intervals (Eq. 33) are accumulated in the rotating frame (compiled kernels
-    :func:`_sweep_costates` and :func:`_sweep_states`; pi between them, in Python, because
-    the atmospheric jump asks the atmosphere model for the exit pressure at t_co).
+    all intervals (Eq. 33) are accumulated in the rotating frame (compiled: :func:`sweep`).
     """
-    E, Em, Cn, Cm, cl, cm, cr, pv_inc = _prepared(seg, coll)
     k = -1 if seg.k_co is None else seg.k_co
     zc0 = np.asarray(P0, dtype=float) + 1j * np.asarray(W0, dtype=float)
     zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
+    zs, zc, zm, W_minus, pi = sweep(*_prepared(seg, coll), k, zs0, zc0,
+                                    _NO_JUMP if jump is None else jump.args, MODEL)
+    return Trajectory(R=zs.real, V=zs.imag, P=zc.real, W=zc.imag, P_mid=zm.real,
+                      W_co_minus=W_minus if k >= 0 else None, pi=pi)
+
+
+_NO_JUMP = (0.0, 1.0, 0.0, 1.0, 0.0, 1.0)
+
+
+@njit
+def sweep(E, Em, Cn, Cm, cl, cm, cr, pv_inc, k, zs0, zc0, jump, model):
+    """:func:`propagate` on the arrays of :func:`_prepared`: (z_S, z_lambda at the nodes,
+    z_lambda at the midpoints, -Q(t_co-), pi); k = k_co (< 0: no cutoff ahead); ``jump`` =
+    :attr:`.terminal.Jump.args`, ``model`` = :data:`.slopes.MODEL` (the exit-pressure term
+    A_e2 p_a of pi at the altitude of t_co)."""
     zc, zm, un, um, inc, zs_co = _sweep_costates(E, Em, Cn, Cm, cl, cm, cr, pv_inc, k, zs0,
                                                  zc0)
-    W_minus, pi = None, 0.0
+    W_minus = np.zeros(3)
+    pi = 0.0
     if k >= 0:
-        W_minus = zc[k].imag.copy()
-        pi = float(jump(zs_co.real, zs_co.imag, zc[k].real))
+        R = zs_co.real.copy()
+        P = zc[k].real.copy()
+        for j in range(3):
+            W_minus[j] = zc[k, j].imag
+        pi = jump_at(R, zs_co.imag.copy(), P, jump, model)
     zs = _sweep_states(E, Em, cl, cm, cr, pv_inc, k, pi, zs0, zs_co, zc, zm, un, um, inc)
-    return Trajectory(R=zs.real, V=zs.imag, P=zc.real, W=zc.imag, P_mid=zm.real,
-                      W_co_minus=W_minus, pi=pi)
+    return zs, zc, zm, W_minus, pi
 
 
 @njit
@@ -161,54 +179,80 @@ def _sweep_states(E, Em, cl, cm, cr, pv_inc, k, pi, zs0, zs_co, zc, zm, un, um, 
 
 
 _NONE = np.zeros((0, 3), dtype=complex)
+_NONE_R = np.zeros((0, 3))
 
 
 def _prepared(seg: Segments, coll):
     """The parts of :func:`propagate` that depend on the nodes and the collocation terms
-    only (not on lambda_0): rotations, the forcing of Eq. 36 in closed form, the Simpson
-    weights and Gamma_p p of Eq. 35 (empty arrays in vacuum). Cached on ``seg`` for the
-    ``coll`` object (the inner Newton re-propagates the same nodes and terms for every
-    lambda_0)."""
+    only (not on lambda_0), :func:`_prepare`. Cached on ``seg`` for the ``coll`` object (the
+    inner Newton re-propagates the same nodes and terms for every lambda_0)."""
     c = getattr(seg, "_prep", None)
     if c is not None and c[0] is coll:
         return c[1]
-    t, tau = seg.t, seg.tau
-    n = tau.size
-    dt = t - t[0]
-    E = np.exp(1j * dt)                                   # (N,)
-    Em = np.exp(1j * (dt[:-1] + 0.5 * tau))               # (n,)
-    Cn = Cm = pv_inc = _NONE
-    if coll is not None:
+    if coll is None:
+        pl = pr = _NONE_R
+        ql = qr = _NONE
+    else:
         pl, pr, ql, qr = _split_coll(coll)
-        eh = np.exp(-0.5j * tau)[:, None]
-        ef = np.exp(-1j * tau)[:, None]
-        Kf = _K(tau)[:, None] / tau[:, None]
-        Kh = _K(0.5 * tau)[:, None] / tau[:, None]
-        dq = qr - ql
-        # z(t_i + s) = e^{-is} z_i + q_l (1 - e^{-is})/i + (q_r - q_l)/tau K(s): the forcing
-        # part, accumulated in the rotating frame
-        y = np.zeros((n + 1, 3), dtype=complex)
-        np.cumsum(E[1:, None] * (ql * ((1.0 - ef) / 1j) + dq * Kf), axis=0, out=y[1:])
-        Cn = y / E[:, None]
-        Cm = eh * Cn[:-1] + ql * ((1.0 - eh) / 1j) + dq * Kh
-        # Gamma_p p (Eq. 38) for p linear in the interval: p_l (1 - e^{-i tau}) + i dp/tau K
-        pv_inc = E[1:, None] * (pl * (1.0 - ef) + 1j * (pr - pl) * Kf)
-    w = tau / 6.0
-    cl = w * seg.f[:-1] * E[:-1]
-    cm = 4.0 * w * seg.f_mid * Em
-    cr = w * seg.f_end * E[1:]
-    out = (E, Em, Cn, Cm, cl, cm, cr, pv_inc)
+    out = _prepare(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, pl, pr, ql, qr,
+                   coll is not None)
     seg._prep = (coll, out)
     return out
 
 
-def _K(s, e=None):
-    """K(s) = int_0^s exp(-i (s - u)) u du (linear forcing of the phi oscillator);
-    ``e``: exp(-i s) if the caller has it already."""
-    s = np.asarray(s, dtype=float)
-    if e is None:
-        e = np.exp(-1j * s)
+def _K(s, e):
+    """K(s) = int_0^s exp(-i (s - u)) u du (linear forcing of the phi oscillator), with
+    e = exp(-i s); floats or arrays."""
     return s * (1.0 - e) / 1j - (1.0 + 1j * s) * e + 1.0
+
+
+_K_point = njit(_K)
+
+
+@njit
+def _prepare(t, tau, f, f_mid, f_end, pl, pr, ql, qr, with_coll):
+    """Rotations E = exp(i (t - t0)) at the nodes and midpoints, the Simpson weights x f x E
+    of the interval ends and midpoints (Eq. 33), and with collocation terms (``with_coll``;
+    p_l, p_r, q_l = q_V + i q_R at the left and right ends, constant or linear in the
+    interval) the forcing of Eq. 36 in closed form at the nodes and midpoints,
+    z(t_i + s) = e^{-is} z_i + q_l (1 - e^{-is})/i + (q_r - q_l)/tau K(s), accumulated in the
+    rotating frame, and Gamma_p p of Eqs. 35, 38 for p linear in the interval,
+    p_l (1 - e^{-i tau}) + i (p_r - p_l)/tau K(tau) (empty arrays without terms)."""
+    N = t.size
+    n = N - 1
+    E = np.empty(N, dtype=np.complex128)
+    Em = np.empty(n, dtype=np.complex128)
+    for i in range(N):
+        E[i] = np.exp(1j * (t[i] - t[0]))
+    for i in range(n):
+        Em[i] = np.exp(1j * ((t[i] - t[0]) + 0.5 * tau[i]))
+    cl = np.empty(n, dtype=np.complex128)
+    cm = np.empty(n, dtype=np.complex128)
+    cr = np.empty(n, dtype=np.complex128)
+    for i in range(n):
+        w = tau[i] / 6.0
+        cl[i] = w * f[i] * E[i]
+        cm[i] = 4.0 * w * f_mid[i] * Em[i]
+        cr[i] = w * f_end[i] * E[i + 1]
+    if not with_coll:
+        e = np.zeros((0, 3), dtype=np.complex128)
+        return E, Em, e, e.copy(), cl, cm, cr, e.copy()
+    Cn = np.zeros((N, 3), dtype=np.complex128)
+    Cm = np.empty((n, 3), dtype=np.complex128)
+    pv_inc = np.empty((n, 3), dtype=np.complex128)
+    acc = np.zeros(3, dtype=np.complex128)
+    for i in range(n):
+        eh = np.exp(-0.5j * tau[i])
+        ef = np.exp(-1j * tau[i])
+        Kf = _K_point(tau[i], ef) / tau[i]
+        Kh = _K_point(0.5 * tau[i], eh) / tau[i]
+        for j in range(3):
+            dq = qr[i, j] - ql[i, j]
+            acc[j] += E[i + 1] * (ql[i, j] * ((1.0 - ef) / 1j) + dq * Kf)
+            Cn[i + 1, j] = acc[j] / E[i + 1]
+            Cm[i, j] = eh * Cn[i, j] + ql[i, j] * ((1.0 - eh) / 1j) + dq * Kh
+            pv_inc[i, j] = E[i + 1] * (pl[i, j] * (1.0 - ef) + 1j * (pr[i, j] - pl[i, j]) * Kf)
+    return E, Em, Cn, Cm, cl, cm, cr, pv_inc
 
 
 def _split_coll(coll):
@@ -227,7 +271,8 @@ def _costate_forcing(coll_q, j, d, tau):
     qr = coll_q[1][j] + 1j * coll_q[3][j]
     d = np.asarray(d, dtype=float)[..., None]
     tau = np.asarray(tau, dtype=float)[..., None]
-    return ql * ((1.0 - np.exp(-1j * d)) / 1j) + (qr - ql) * (_K(d) / tau)
+    e = np.exp(-1j * d)
+    return ql * ((1.0 - e) / 1j) + (qr - ql) * (_K(d, e) / tau)
 
 
 def primer_at(t_nodes, P, W, coll_q, t):

@@ -23,7 +23,9 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
-from .terminal import psi_partials
+from .slopes import MODEL
+from .terminal import jump_partials_at, psi_partials
+from .vacuum import _NO_JUMP
 
 
 @njit
@@ -89,32 +91,48 @@ def _sweep(t, tau, f_l, f_m, f_r, P, P_mid, k_co, DR, DV, DP):
     return dS, G, dS_co
 
 
+@njit
+def _jacobian(t, tau, f, f_mid, f_end, R, V, P, W, P_mid, k, jump, model, r_fs, one_f):
+    """(Jacob of A16, d h(t_co) / d lambda_0, dS_f / d lambda_0, d lambda_f / d lambda_0,
+    dS(t_co-) / d lambda_0) for the nodal solution (R, V, P, W, P_mid); k = k_co (< 0: no
+    cutoff ahead, then the last two are zeros); ``jump`` = :attr:`.terminal.Jump.args`,
+    ``model`` = :data:`.slopes.MODEL`."""
+    if k >= 0:
+        DR, DV, DP = jump_partials_at(R[k], V[k], P[k], jump, model)
+    else:
+        DR = DV = DP = np.zeros((3, 3))
+    dS, G, dS_co = _sweep(t, tau, f, f_mid, f_end, P, P_mid, k, DR, DV, DP)
+    PS, PL = psi_partials(R[-1], V[-1], P[-1], W[-1], r_fs, one_f)
+    J = PS @ dS + PL @ G
+    dh = np.zeros(6)
+    if k >= 0:
+        r = np.sqrt(R[k, 0] ** 2 + R[k, 1] ** 2 + R[k, 2] ** 2)
+        for c in range(6):
+            dh[c] = (R[k, 0] * dS_co[0, c] + R[k, 1] * dS_co[1, c] + R[k, 2] * dS_co[2, c]) / r
+    return J, dh, dS, G, dS_co
+
+
 def sensitivities(seg, traj, jump=None, want_co=False):
     """dS_f / d lambda_0 and d lambda_f / d lambda_0 (the Theta blocks of A12); with
     ``want_co`` also dS(t_co-) / d lambda_0 (None when there is no cutoff ahead)."""
-    k = seg.k_co
-    if k is None:
-        DR = DV = DP = _Z3
-    else:
-        DR, DV, DP = jump.partials(traj.R[k], traj.V[k], traj.P[k])
-    dS, G, dS_co = _sweep(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, traj.P, traj.P_mid,
-                          -1 if k is None else k, DR, DV, DP)
+    k = -1 if seg.k_co is None else seg.k_co
+    out = _jacobian(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, traj.R, traj.V, traj.P,
+                    traj.W, traj.P_mid, k, _NO_JUMP if jump is None else jump.args, MODEL,
+                    1.0, _ONE)
     if want_co:
-        return dS, G, None if k is None else dS_co
-    return dS, G
+        return out[2], out[3], None if k < 0 else out[4]
+    return out[2], out[3]
 
 
-_Z3 = np.zeros((3, 3))
+_ONE = np.ones(3)
 
 
 def jacobian(seg, traj, nv, jump=None, with_cutoff=False):
     """Jacob = Psi_S Theta_12 + Psi_lambda Theta_22 (A16), 6x6; ``with_cutoff`` also
     returns d h(t_co) / d lambda_0 = 1_R^T dR(t_co) / d lambda_0 (6,)."""
-    dS, dL, dS_co = sensitivities(seg, traj, jump, want_co=True)
-    PS, PL = psi_partials(traj.R[-1], traj.V[-1], traj.P[-1], traj.W[-1], nv.r_fs,
-                          nv.plane_normal)
-    J = PS @ dS + PL @ dL
+    out = _jacobian(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, traj.R, traj.V, traj.P,
+                    traj.W, traj.P_mid, -1 if seg.k_co is None else seg.k_co,
+                    _NO_JUMP if jump is None else jump.args, MODEL, nv.r_fs, nv.plane_normal)
     if not with_cutoff:
-        return J
-    Rc = traj.R[seg.k_co]
-    return J, (Rc / np.sqrt(Rc @ Rc)) @ dS_co[:3]
+        return out[0]
+    return out[0], out[1]
