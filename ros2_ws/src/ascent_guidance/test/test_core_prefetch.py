@@ -12,7 +12,7 @@ import pytest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import test_core_fixtures as fx  # noqa: E402
 from vehicle_sim.atmosphere import us76
-from ascent_guidance.core.atmospheric import (CollocationTerms, _cross, apply_filtered,
+from ascent_guidance.core.atmospheric import (CollocationTerms, apply_filtered,
                                               continuous_slopes)
 from ascent_guidance.core.grid import monitor_points
 from ascent_guidance.core.newton import _inf_norm
@@ -56,13 +56,6 @@ def test_monitor_forces_with_the_nodes_are_those_of_a_separate_call(wind):
     moved = (pts[0], pts[1] * (1.0 + 1e-9), pts[2], pts[3])
     terms.nodal(seg.t, tr.R, tr.V, tr.P, extra=pts)
     assert not np.array_equal(terms.forces(*moved)[0], shared_forces[0])
-
-
-def test_row_cross_product_is_numpy_cross():
-    rng = np.random.default_rng(7)
-    a = rng.normal(size=3)
-    b = rng.normal(size=(500, 3)) * 10.0 ** rng.integers(-8, 8, size=(500, 1))
-    assert np.array_equal(_cross(a, b), np.cross(a, b))
 
 
 def test_rl10_pressure_term_and_slope():

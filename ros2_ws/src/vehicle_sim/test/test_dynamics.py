@@ -151,3 +151,34 @@ def test_aero_forces_bad_input():
         aero_forces([VEH.r_e, 0, 0], [0, 0, 0], [0, 0, 0], 0.0, VEH)
     with pytest.raises(DynamicsError, match="R: expected"):
         aero_forces([VEH.r_e, 0], [0, 0, 0], [1, 0, 0], 0.0, VEH)
+
+
+def test_aero_state_is_the_truth_force_assembly_bit_for_bit():
+    """aero_state (compiled loop over the states) and the truth's RK4 right-hand side
+    (eq45_air / eq45_forces as Python, the same point models) give the same bits for A, N,
+    alpha, Mach and q at random states, winds and dispersed coefficients; its coefficients
+    and atmosphere are the models' own at the same alpha, Mach, h."""
+    from vehicle_sim.aero import ScaledAero, default_aero
+    from vehicle_sim.atmosphere import us76_scalar
+    from vehicle_sim.dynamics import aero_state
+    rng = np.random.default_rng(11)
+    for kind, cs in (("none", case(1)), ("ksc", case(1)), ("shear", case(1))):
+        wind = make_wind(kind, 1.4, 250.0, vehicle=VEH)
+        aero = ScaledAero(default_aero(), 1.07, 0.93)
+        dyn = Dynamics(VEH, cs, aero=aero, wind=wind)
+        R0 = np.array([VEH.r_e, 0.0, 0.0])
+        Rs = R0 + np.outer(rng.uniform(0.0, 85e3, 20), [1.0, 0.0, 0.0]) \
+            + rng.normal(size=(20, 3)) * 2e3
+        Vs = rng.normal(size=(20, 3)) * 900.0
+        bs = rng.normal(size=(20, 3))
+        bs /= np.linalg.norm(bs, axis=1, keepdims=True)
+        af, co, atm = aero_state(Rs, Vs, bs, 0.0, VEH, aero, wind)
+        b_used = bs / np.linalg.norm(bs, axis=-1, keepdims=True)    # as aero_state does
+        for i in range(20):
+            _, aux = _rhs(dyn, Rs[i], Vs[i], 80000.0, b_used[i])
+            assert (aux.axial_force, aux.normal_force, aux.angle_of_attack, aux.mach,
+                    aux.dynamic_pressure) == (af.A[i], af.N[i], af.alpha[i], af.mach[i],
+                                              af.q[i])
+            assert tuple(atm[j][i] for j in range(6)) == us76_scalar(aux.altitude)
+            assert tuple(co[j][i] for j in range(7)) == aero.coefficients_scalar(
+                af.alpha[i], af.mach[i], aux.altitude)

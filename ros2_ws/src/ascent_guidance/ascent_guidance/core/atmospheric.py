@@ -43,19 +43,42 @@ from vehicle_sim.aero import ScaledAero, default_aero
 from vehicle_sim.dynamics import aero_state
 from vehicle_sim.winds import make_wind
 
+from vehicle_sim.jit import njit
+
 from .grid import monitor_points
 from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
 from .slopes import RL10Exit
 from .segments import PH_BOTH, PH_LIMIT
 
 
-def _cross(a, b):
-    """np.cross(a, b) for one vector a (3,) and rows b (n, 3): the same products and
-    differences in the same order (bit for bit np.cross), without its axis handling (a
-    quarter of the cost on the few nodes of a solve)."""
-    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
-    return np.stack((a[1] * b2 - a[2] * b1, a[2] * b0 - a[0] * b2, a[0] * b1 - a[1] * b0),
-                    axis=-1)
+@njit
+def _drag_gradients(Vr, b, one_r, alpha, q, mach, CA, dCA_dM, dCA_da, dCA_dh, rho, a, drho,
+                    da, om, S):
+    """(dA/dV_r, dA/dR without the wind term) at each point, SI (module docstring):
+    dA/dV_r = S [C_A rho V_r + q (C_A,M 1_Vr / a - C_A,alpha (1_b - cos(alpha) 1_Vr) /
+    (|V_r| sin(alpha)))] (zero at rest; the alpha term only where sin(alpha) > 1e-12),
+    dA/dR = omega_e x dA/dV_r + S [rho' |V_r|^2 C_A / 2 + q (C_A,h - C_A,M M a'/a)] 1_R."""
+    n = Vr.shape[0]
+    g_u = np.zeros((n, 3))
+    g_R = np.empty((n, 3))
+    for i in range(n):
+        s = np.sqrt(Vr[i, 0] ** 2 + Vr[i, 1] ** 2 + Vr[i, 2] ** 2)
+        moving = s > 1e-9
+        ss = s if moving else 1.0
+        ca, sa = np.cos(alpha[i]), np.sin(alpha[i])
+        ok_a = moving and sa > 1e-12
+        fac = q[i] * dCA_da[i] / (ss * sa) if ok_a else 0.0
+        if moving:
+            for j in range(3):
+                u = Vr[i, j] / ss
+                g_u[i, j] = S * ((CA[i] * rho[i]) * Vr[i, j] + (q[i] * dCA_dM[i] / a[i]) * u
+                                 - fac * (b[i, j] - ca * u))
+        dA_dh = S * (0.5 * drho[i] * s * s * CA[i]
+                     + q[i] * (dCA_dh[i] - dCA_dM[i] * mach[i] * da[i] / a[i]))
+        g_R[i, 0] = om[1] * g_u[i, 2] - om[2] * g_u[i, 1] + dA_dh * one_r[i, 0]
+        g_R[i, 1] = om[2] * g_u[i, 0] - om[0] * g_u[i, 2] + dA_dh * one_r[i, 1]
+        g_R[i, 2] = om[0] * g_u[i, 1] - om[1] * g_u[i, 0] + dA_dh * one_r[i, 2]
+    return g_u, g_R
 
 
 class NodalAtmos:
@@ -124,25 +147,9 @@ class CollocationTerms:
             af, co, atm = both
         h = r - veh.r_e
         drho_dh, dp_dh, da_dh = continuous_slopes(h, atm)
-        Vr = af.V_r
-        s = np.linalg.norm(Vr, axis=1)
-        moving = s > 1e-9
-        ss = np.where(moving, s, 1.0)
-        u = Vr / ss[:, None]
-        ca = np.cos(af.alpha)
-        sa = np.sin(af.alpha)
-        q = af.q
-        S = veh.S
-        # dA/dV_r
-        g_u = (co.CA * atm.rho)[:, None] * Vr + (q * co.dCA_dM / atm.a)[:, None] * u
-        ok_a = moving & (sa > 1e-12)
-        fac = np.where(ok_a, q * co.dCA_dalpha / (ss * np.where(ok_a, sa, 1.0)), 0.0)
-        g_u = g_u - fac[:, None] * (b - ca[:, None] * u)
-        g_u = S * np.where(moving[:, None], g_u, 0.0)
-        # dA/dh
-        dA_dh = S * (0.5 * drho_dh * s * s * co.CA
-                     + q * (co.dCA_dh - co.dCA_dM * af.mach * da_dh / atm.a))
-        g_R = _cross(veh.omega_vec, g_u) + dA_dh[:, None] * one_r
+        g_u, g_R = _drag_gradients(af.V_r, b, one_r, af.alpha, af.q, af.mach, co.CA,
+                                   co.dCA_dM, co.dCA_dalpha, co.dCA_dh, atm.rho, atm.a,
+                                   drho_dh, da_dh, veh.omega_vec, veh.S)
         if self.wind is not None and not self.wind.calm:
             g_R -= np.einsum("nij,ni->nj", self._wind_jac(R, t_si), g_u)
         W = sc.W
@@ -328,18 +335,33 @@ def phase_terms(nv, na: NodalAtmos, idx, kind, m, P, lam_nodes):
     """p_V, q_V, q_R (Eqs. 4, 20, 39) and D = A + A_e p_a at the nodes ``idx`` evaluated with
     the thrust phase ``kind`` (one per entry), masses ``m``, costates ``P`` (all nodes) and
     mass costates ``lam_nodes`` (all nodes)."""
-    lim = kind == PH_LIMIT
-    Ae = np.where(kind == PH_BOTH, nv.Ae1 + nv.Ae2, nv.Ae1)
-    Pn = P[idx]
-    pn = np.linalg.norm(Pn, axis=1)
-    b = Pn / pn[:, None]
-    D = na.A[idx] + Ae * na.pa[idx]
-    kap = np.where(lim, lam_nodes[idx] / nv.c1, pn / m)
-    axial = np.where(lim, 0.0, D / m)
-    pV = -axial[:, None] * b + na.N1n[idx] / m[:, None] + na.gc[idx]
-    qV = kap[:, None] * na.gradV_A[idx]
-    qR = (-kap[:, None] * (na.gradR_A[idx] + (Ae * na.dpa[idx])[:, None] * na.one_r[idx])
-          + na.GP[idx])
+    return _phase_terms(np.asarray(idx, dtype=np.int64), np.asarray(kind, dtype=np.int64),
+                        np.asarray(m, dtype=float), P, np.asarray(lam_nodes, dtype=float),
+                        na.A, na.pa, na.N1n, na.gc, na.gradV_A, na.gradR_A, na.dpa, na.one_r,
+                        na.GP, nv.Ae1, nv.Ae2, nv.c1)
+
+
+@njit
+def _phase_terms(idx, kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, Ae1, Ae2, c1):
+    """:func:`phase_terms` on arrays: kappa = |P|/m off the limit, lambda_m/c1 on it (where
+    the axial terms leave p_V, Eq. 39); A_e = A_e1 + A_e2 before RL10 cutoff."""
+    n = idx.size
+    pV = np.empty((n, 3))
+    qV = np.empty((n, 3))
+    qR = np.empty((n, 3))
+    D = np.empty(n)
+    for r in range(n):
+        i = idx[r]
+        lim = kind[r] == PH_LIMIT
+        Ae = Ae1 + Ae2 if kind[r] == PH_BOTH else Ae1
+        pn = np.sqrt(P[i, 0] ** 2 + P[i, 1] ** 2 + P[i, 2] ** 2)
+        D[r] = A[i] + Ae * pa[i]
+        kap = lam[i] / c1 if lim else pn / m[r]
+        axial = 0.0 if lim else D[r] / m[r]
+        for c in range(3):
+            pV[r, c] = -axial * (P[i, c] / pn) + N1n[i, c] / m[r] + gc[i, c]
+            qV[r, c] = kap * gV[i, c]
+            qR[r, c] = -kap * (gR[i, c] + (Ae * dpa[i]) * one_r[i, c]) + GP[i, c]
     return pV, qV, qR, D
 
 

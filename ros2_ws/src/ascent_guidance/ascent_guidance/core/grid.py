@@ -67,7 +67,7 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 from .segments import PH_BOTH, PH_LIMIT
-from .vacuum import _K
+from .vacuum import _K_point
 
 SUBSTEPS = 8          # monitor samples per interval of the solution
 ALPHA_FLOOR = 0.3     # monitor floor relative to the phase mean of M
@@ -123,42 +123,55 @@ def _hermite_basis(k: int):
 def monitor_points(seg, traj, coll=None):
     """The sample points of :func:`sample_monitor` along a solution: (ts, Rs, Vs, Ps),
     SUBSTEPS + 1 per interval (both ends), or None (no interval)."""
-    t, R, V, P = seg.t, traj.R, traj.V, traj.P
     n = seg.tau.size
     if n == 0:
         return None
-    s, h00, h10, h01, h11 = _hermite_basis(SUBSTEPS)
-    tau = seg.tau[:, None]
-    un = P / np.linalg.norm(P, axis=1, keepdims=True)
-    acc_l = -R[:-1] + seg.f[:-1, None] * un[:-1]            # V' (Eqs. 2, 35)
-    acc_r = -R[1:] + seg.f_end[:, None] * un[1:]
-    coll_q = None
-    if coll is not None:
-        acc_l = acc_l + coll[0]
-        acc_r = acc_r + (coll[0] if len(coll) == 3 else coll[1])
-        if len(coll) == 6:
-            coll_q = tuple(coll[2:6])
-    h10t = (h10 * tau)[..., None]
-    h11t = (h11 * tau)[..., None]
+    if coll is None:
+        pv_l = pv_r = np.zeros((n, 3))
+    else:
+        pv_l, pv_r = coll[0], (coll[0] if len(coll) == 3 else coll[1])
+    q = tuple(coll[2:6]) if coll is not None and len(coll) == 6 else (np.zeros((0, 3)),) * 4
+    return _monitor_points(seg.t, seg.tau, seg.f, seg.f_end, traj.R, traj.V, traj.P, traj.W,
+                           pv_l, pv_r, *q, len(q[0]) > 0, SUBSTEPS)
 
-    def herm(y0, y1, d0, d1):
-        return (h00 * y0[:, None] + h10t * d0[:, None] + h01 * y1[:, None]
-                + h11t * d1[:, None])
 
-    S1 = SUBSTEPS + 1
-    Rs = herm(R[:-1], R[1:], V[:-1], V[1:]).reshape(-1, 3)
-    Vs = herm(V[:-1], V[1:], acc_l, acc_r).reshape(-1, 3)
-    ts = (t[:-1, None] + s * tau).ravel()
-    # costate in closed form from the interval's left node (Eqs. 28/36)
-    j = np.repeat(np.arange(n), S1)
-    d = (ts - t[j])[:, None]
-    e = np.exp(-1j * d)
-    z = (P[j] + 1j * traj.W[j]) * e
-    if coll_q is not None:
-        ql = coll_q[0][j] + 1j * coll_q[2][j]
-        qr = coll_q[1][j] + 1j * coll_q[3][j]
-        z = z + ql * ((1.0 - e) / 1j) + (qr - ql) * (_K(d, e) / seg.tau[j][:, None])
-    return ts, Rs, Vs, z.real
+@njit
+def _monitor_points(t, tau, f, f_end, R, V, P, W, pv_l, pv_r, qvl, qvr, qrl, qrr, with_q, k):
+    """:func:`monitor_points`: k + 1 points per interval at the fractions s = j / k; state
+    by the cubic Hermite interpolant of the nodal R, V and V' = -R + f 1_p + p_V (Eqs. 2,
+    35), costate in closed form from the interval's left node (Eqs. 28/36; the forcing of
+    linear terms q_l, q_r when ``with_q``)."""
+    n = tau.size
+    S1 = k + 1
+    ts = np.empty(n * S1)
+    Rs = np.empty((n * S1, 3))
+    Vs = np.empty((n * S1, 3))
+    Ps = np.empty((n * S1, 3))
+    for i in range(n):
+        pl = np.sqrt(P[i, 0] ** 2 + P[i, 1] ** 2 + P[i, 2] ** 2)
+        pr = np.sqrt(P[i + 1, 0] ** 2 + P[i + 1, 1] ** 2 + P[i + 1, 2] ** 2)
+        for jj in range(S1):
+            s = jj / k
+            h00 = 2 * s ** 3 - 3 * s ** 2 + 1
+            h10 = (s ** 3 - 2 * s ** 2 + s) * tau[i]
+            h01 = -2 * s ** 3 + 3 * s ** 2
+            h11 = (s ** 3 - s ** 2) * tau[i]
+            r = i * S1 + jj
+            ts[r] = t[i] + s * tau[i]
+            d = ts[r] - t[i]
+            e = np.exp(-1j * d)
+            for c in range(3):
+                acc_l = -R[i, c] + f[i] * (P[i, c] / pl) + pv_l[i, c]
+                acc_r = -R[i + 1, c] + f_end[i] * (P[i + 1, c] / pr) + pv_r[i, c]
+                Rs[r, c] = h00 * R[i, c] + h10 * V[i, c] + h01 * R[i + 1, c] + h11 * V[i + 1, c]
+                Vs[r, c] = h00 * V[i, c] + h10 * acc_l + h01 * V[i + 1, c] + h11 * acc_r
+                z = (P[i, c] + 1j * W[i, c]) * e
+                if with_q:
+                    ql = qvl[i, c] + 1j * qrl[i, c]
+                    qr = qvr[i, c] + 1j * qrr[i, c]
+                    z = z + ql * ((1.0 - e) / 1j) + (qr - ql) * (_K_point(d, e) / tau[i])
+                Ps[r, c] = z.real
+    return ts, Rs, Vs, Ps
 
 
 def fractions(grid, ta: float, tb: float, n: int):

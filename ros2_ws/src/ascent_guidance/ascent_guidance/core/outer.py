@@ -45,6 +45,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 from .newton import newton
 from .segments import build_segments, node_times
 from .terminal import Jump, lambda_m_nodes, psi
@@ -440,20 +442,41 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
         return y + beta * f
     Ym = np.array([e[0] for e in mem])
     Fm = np.array([e[1] for e in mem])
-    dY = (Ym[1:] - Ym[:-1]).T          # columns: differences of successive iterates
-    dF = (Fm[1:] - Fm[:-1]).T
-    # least squares through the small Gram matrix (einsum: no multithreaded BLAS call on the
-    # tall matrix, which cost 5x on a loaded 2-core machine), lightly regularised
-    A = w[:, None] * dF
-    G = np.einsum("ki,kj->ij", A, A)
-    G[np.diag_indices_from(G)] += 1e-14 * max(float(np.trace(G)), 1e-300)
-    try:
-        gam = np.linalg.solve(G, np.einsum("ki,k->i", A, w * f))
-    except np.linalg.LinAlgError:
-        mem.clear()
-        return y + beta * f
-    out = y + beta * f - (dY + beta[:, None] * dF) @ gam
-    if not np.all(np.isfinite(out)):
+    out, ok = _anderson_step(Ym, Fm, y, f, beta, w)
+    if not ok:
         mem.clear()
         return y + beta * f
     return out
+
+
+@njit
+def _anderson_step(Ym, Fm, y, f, beta, w):
+    """The Anderson step of :func:`_anderson` from the memory (rows of Ym, Fm: iterates and
+    their residuals g - y, oldest first): least squares through the small Gram matrix,
+    lightly regularised; (step, False) when the solve fails or the step is not finite."""
+    m, d = Ym.shape
+    dY = Ym[1:] - Ym[:-1]          # rows: differences of successive iterates
+    dF = Fm[1:] - Fm[:-1]
+    A = dF * w                     # rows of (w dF)
+    k = m - 1
+    G = np.empty((k, k))
+    for i in range(k):
+        for j in range(k):
+            G[i, j] = np.sum(A[i] * A[j])
+    tr = 0.0
+    for i in range(k):
+        tr += G[i, i]
+    for i in range(k):
+        G[i, i] += 1e-14 * max(tr, 1e-300)
+    rhs = np.empty(k)
+    wf = w * f
+    for i in range(k):
+        rhs[i] = np.sum(A[i] * wf)
+    try:
+        gam = np.linalg.solve(G, rhs)
+    except Exception:
+        return y + beta * f, False
+    out = y + beta * f
+    for i in range(k):
+        out -= (dY[i] + beta * dF[i]) * gam[i]
+    return out, bool(np.all(np.isfinite(out)))

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 PH_BOTH, PH_SSME, PH_LIMIT = 1, 2, 3
 _FRACTIONS: dict = {}      # n -> arange(n + 1) / n (node fractions of an equal split)
 
@@ -134,33 +136,13 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
     t_f = t + tau3 * n3
 
     # node times, masses, thrust accelerations (equal intervals per phase, or graded)
-    N = sum(counts) + 1
-    tn = np.empty(N)
-    tau = np.empty(N - 1)
-    kind = np.empty(N - 1, dtype=np.int64)
-    mn = np.empty(N)
-    mmid = np.empty(N - 1)
-    j = 0
-    for ph, (ta, tb, ms), n in zip(phases, bounds, counts):
-        tt = _phase_nodes(ph, ta, tb, n, grid)
-        tn[j:j + n + 1] = tt
-        tau[j:j + n] = tt[1:] - tt[:-1]
-        kind[j:j + n] = ph
-        mid = tt[:-1] + 0.5 * tau[j:j + n]
-        if ph == PH_LIMIT:
-            mn[j:j + n + 1], mmid[j:j + n] = _limit_masses(ms, a, c1, tau[j:j + n], Ab)
-        else:
-            mdot = T1 / c1 + (T2 / c2 if ph == PH_BOTH else 0.0)
-            mn[j:j + n + 1] = ms - mdot * (tt - ta)
-            mmid[j:j + n] = ms - mdot * (mid - ta)
-        j += n
-    tn[-1] = t_f
-    thrust = np.where(kind == PH_BOTH, T1 + T2, T1)
-    lim = kind == PH_LIMIT
-    f_start = np.where(lim, a, thrust / mn[:-1])
-    f_end = np.where(lim, a, thrust / mn[1:])
-    f_mid = np.where(lim, a, thrust / mmid)
-    f = np.append(f_start, f_end[-1])
+    fr = np.concatenate([_phase_fractions(ph, ta, tb, n, grid)
+                         for ph, (ta, tb, _), n in zip(phases, bounds, counts)])
+    tn, tau, kind, mn, mmid, f, f_end, f_mid = _fill(
+        np.array(phases, dtype=np.int64), np.array([b[0] for b in bounds], dtype=float),
+        np.array([b[1] for b in bounds], dtype=float),
+        np.array([b[2] for b in bounds], dtype=float), np.array(counts, dtype=np.int64), fr,
+        float(t_f), T1, T2, c1, c2, a, Ab)
     k_co = counts[0] if phases[0] == PH_BOTH else None
     if t_a is not None:
         k_a = sum(c for p, c in zip(phases, counts) if p != PH_LIMIT)
@@ -171,8 +153,8 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
                     t_co=t_co, t_a=t_a, t_f=t_f, ok=ok, why=why)
 
 
-def _phase_nodes(ph: int, ta: float, tb: float, n: int, grid) -> np.ndarray:
-    """Node times (n+1,) of one phase [ta, tb]: placed by the monitor ``grid`` (phases 1
+def _phase_fractions(ph: int, ta: float, tb: float, n: int, grid) -> np.ndarray:
+    """Node fractions (n+1,) of one phase [ta, tb]: placed by the monitor ``grid`` (phases 1
     and 2), equal intervals otherwise."""
     fr = None
     if grid is not None and ph != PH_LIMIT:
@@ -182,9 +164,65 @@ def _phase_nodes(ph: int, ta: float, tb: float, n: int, grid) -> np.ndarray:
         fr = _FRACTIONS.get(n)
     if fr is None:
         fr = _FRACTIONS.setdefault(n, np.arange(n + 1) / n)
+    return fr
+
+
+def _phase_nodes(ph: int, ta: float, tb: float, n: int, grid) -> np.ndarray:
+    """Node times (n+1,) of one phase [ta, tb] (:func:`_phase_fractions`)."""
+    return _times(float(ta), float(tb), _phase_fractions(ph, ta, tb, n, grid))
+
+
+@njit
+def _times(ta, tb, fr):
+    """ta + (tb - ta) fr, ending exactly at tb."""
     tt = ta + (tb - ta) * fr
     tt[-1] = tb
     return tt
+
+
+@njit
+def _fill(phases, ta, tb, ms, counts, fr, t_f, T1, T2, c1, c2, a, Ab):
+    """Node times, interval lengths and phases, node and midpoint masses (Eqs. 29, 31, 37
+    off the limit, 34 / 40 on it) and the thrust accelerations at the interval ends and
+    midpoints (a_bar on the limit) of the phases (ids, bounds ta..tb, start masses ms,
+    interval counts; node fractions fr of all phases, concatenated)."""
+    N = np.sum(counts) + 1
+    tn = np.empty(N)
+    tau = np.empty(N - 1)
+    kind = np.empty(N - 1, dtype=np.int64)
+    mn = np.empty(N)
+    mmid = np.empty(N - 1)
+    j = 0
+    jf = 0
+    for p in range(phases.size):
+        ph, n = phases[p], counts[p]
+        tt = _times(ta[p], tb[p], fr[jf:jf + n + 1])
+        jf += n + 1
+        tn[j:j + n + 1] = tt
+        tau[j:j + n] = tt[1:] - tt[:-1]
+        kind[j:j + n] = ph
+        mid = tt[:-1] + 0.5 * tau[j:j + n]
+        if ph == PH_LIMIT:
+            mn[j:j + n + 1], mmid[j:j + n] = _limit_masses(ms[p], a, c1, tau[j:j + n], Ab)
+        else:
+            mdot = T1 / c1 + (T2 / c2 if ph == PH_BOTH else 0.0)
+            mn[j:j + n + 1] = ms[p] - mdot * (tt - ta[p])
+            mmid[j:j + n] = ms[p] - mdot * (mid - ta[p])
+        j += n
+    tn[N - 1] = t_f
+    f = np.empty(N)
+    f_end = np.empty(N - 1)
+    f_mid = np.empty(N - 1)
+    for i in range(N - 1):
+        if kind[i] == PH_LIMIT:
+            f[i] = f_end[i] = f_mid[i] = a
+        else:
+            thrust = T1 + T2 if kind[i] == PH_BOTH else T1
+            f[i] = thrust / mn[i]
+            f_end[i] = thrust / mn[i + 1]
+            f_mid[i] = thrust / mmid[i]
+    f[N - 1] = f_end[N - 2]
+    return tn, tau, kind, mn, mmid, f, f_end, f_mid
 
 
 def node_times(seg: Segments, grid) -> np.ndarray:
@@ -200,39 +238,41 @@ def node_times(seg: Segments, grid) -> np.ndarray:
     return tn
 
 
-def _limit_masses(m0: float, a: float, c1: float, tau: np.ndarray, Ab: np.ndarray):
+@njit
+def _limit_masses(m0, a, c1, tau, Ab):
     """Masses at nodes and midpoints on the limit arc: Eq. 40 (Eq. 34 when A_i = 0)."""
     n = tau.size
-    mn = [float(m0)] + [0.0] * n
-    mm = [0.0] * n
-    for i, (ti, Ai) in enumerate(zip(tau.tolist(), Ab.tolist())):   # floats: same IEEE ops
-        e = math.exp(-a * ti / c1)
-        eh = math.exp(-0.5 * a * ti / c1)
-        mn[i + 1] = ((mn[i] * a + Ai) * e - Ai) / a
-        mm[i] = ((mn[i] * a + Ai) * eh - Ai) / a
-    return np.array(mn), np.array(mm)
+    mn = np.empty(n + 1)
+    mm = np.empty(n)
+    mn[0] = m0
+    for i in range(n):
+        e = np.exp(-a * tau[i] / c1)
+        eh = np.exp(-0.5 * a * tau[i] / c1)
+        mn[i + 1] = ((mn[i] * a + Ab[i]) * e - Ab[i]) / a
+        mm[i] = ((mn[i] * a + Ab[i]) * eh - Ab[i]) / a
+    return mn, mm
 
 
-def _limit_arc_duration(m0: float, mf: float, a: float, c1: float, Ab: np.ndarray):
+@njit
+def _limit_arc_duration(m0, mf, a, c1, Ab):
     """Equal interval length tau on the limit arc such that m(t_f) = m_fs (Eqs. 11, 40)."""
     n = Ab.size
     if m0 <= mf:
         return 1e-9, False
-    tau = c1 / (a * n) * math.log(m0 / mf)
+    tau = c1 / (a * n) * np.log(m0 / mf)
     if not np.any(Ab):
         return tau, True
-    Abl = Ab.tolist()
     for _ in range(30):
         m, dm = m0, 0.0
-        e = math.exp(-a * tau / c1)           # the same for every interval (equal tau)
-        for Ai in Abl:
+        e = np.exp(-a * tau / c1)             # the same for every interval (equal tau)
+        for Ai in Ab:
             m, dm = ((m * a + Ai) * e - Ai) / a, e * (dm - (m * a + Ai) / c1)
-        if dm == 0.0:                         # (a non-finite step, as numpy floats)
+        if dm == 0.0:                         # (a non-finite step)
             return 1e-9, False
         step = (m - mf) / dm
         tau -= step
-        if not math.isfinite(tau) or tau <= 0:
+        if not np.isfinite(tau) or tau <= 0:
             return 1e-9, False
         if abs(step) < 1e-15 * max(1.0, tau):
             break
-    return np.float64(tau), True
+    return tau, True

@@ -168,31 +168,42 @@ def lambda_m_nodes(nv, seg, traj, D_lr=None, D_f=0.0, PpV_f=0.0):
     lambda_m(t_f) = c1 [P.(-R + a_bar 1_p + p_V) + Q.V] / (a_bar m_f + D_f),
     with ``PpV_f`` = P.p_V at t_f (axial terms deleted) and D_f = A + A_e1 p_a at t_f.
     """
-    a, c1 = nv.a_bar, nv.c1
-    R, V, P = traj.R[-1], traj.V[-1], traj.P[-1]
-    Q = -traj.W[-1]
-    pn = np.linalg.norm(traj.P, axis=1)
-    lam_f = c1 * (-(P @ R) + a * pn[-1] + PpV_f + Q @ V) / (a * seg.m[-1] + D_f)
     n = seg.tau.size
-    lim = seg.kind == PH_LIMIT
-    thrust = np.where(seg.kind == PH_BOTH, nv.T1 + nv.T2, nv.T1)
-    pm = np.linalg.norm(traj.P_mid, axis=1)
-    g_l = thrust * pn[:-1] / seg.m[:-1] ** 2
-    g_r = thrust * pn[1:] / seg.m[1:] ** 2
-    g_m = thrust * pm / seg.m_mid ** 2
-    integ = seg.tau * (g_l + 4 * g_m + g_r) / 6.0
-    if D_lr is not None:
-        integ = integ - 0.5 * seg.tau * (D_lr[0] * pn[:-1] / seg.m[:-1] ** 2
-                                         + D_lr[1] * pn[1:] / seg.m[1:] ** 2)
+    Dl, Dr = (np.zeros(n), np.zeros(n)) if D_lr is None else D_lr
+    return _lambda_m(nv.a_bar, nv.c1, nv.T1, nv.T2, seg.kind, seg.tau, seg.m, seg.m_mid,
+                     traj.R[-1], traj.V[-1], traj.P, traj.W[-1], traj.P_mid,
+                     np.asarray(Dl, dtype=float), np.asarray(Dr, dtype=float),
+                     D_lr is not None, float(D_f), float(PpV_f))
+
+
+@njit
+def _lambda_m(a, c1, T1, T2, kind, tau, m, m_mid, R, V, P, W, P_mid, Dl, Dr, with_D, D_f,
+              PpV_f):
+    """:func:`lambda_m_nodes` on arrays (W = -Q at t_f)."""
+    n = tau.size
+    N = n + 1
+    pn = np.empty(N)
+    for i in range(N):
+        pn[i] = np.sqrt(P[i, 0] ** 2 + P[i, 1] ** 2 + P[i, 2] ** 2)
+    Pf = P[N - 1]
+    lam = np.empty(N)
+    lam[N - 1] = c1 * (-_dot(Pf, R) + a * pn[N - 1] + PpV_f - _dot(W, V)) / (a * m[N - 1] + D_f)
     # backward sweep: additive off the limit, multiplicative on it
-    lam = [0.0] * n + [lam_f]
-    tau, integ = seg.tau.tolist(), integ.tolist()    # floats: the same IEEE operations
-    for i, on_lim in zip(range(n - 1, -1, -1), lim[::-1].tolist()):
-        if on_lim:
+    for i in range(n - 1, -1, -1):
+        if kind[i] == PH_LIMIT:
             lam[i] = lam[i + 1] * np.exp(-a * tau[i] / c1)
-        else:
-            lam[i] = lam[i + 1] - integ[i]
-    return np.array(lam, dtype=float)
+            continue
+        thrust = T1 + T2 if kind[i] == PH_BOTH else T1
+        pm = np.sqrt(P_mid[i, 0] ** 2 + P_mid[i, 1] ** 2 + P_mid[i, 2] ** 2)
+        g_l = thrust * pn[i] / m[i] ** 2
+        g_r = thrust * pn[i + 1] / m[i + 1] ** 2
+        g_m = thrust * pm / m_mid[i] ** 2
+        integ = tau[i] * (g_l + 4 * g_m + g_r) / 6.0
+        if with_D:
+            integ = integ - 0.5 * tau[i] * (Dl[i] * pn[i] / m[i] ** 2
+                                            + Dr[i] * pn[i + 1] / m[i + 1] ** 2)
+        lam[i] = lam[i + 1] - integ
+    return lam
 
 
 def hamiltonian_vacuum(nv, seg, traj, lam_m):
