@@ -196,3 +196,31 @@ def test_primer_between_nodes_is_the_closed_form_propagation():
         Pn = primer_at(seg.t, tr.P, tr.W, cq, seg.t[1:] - 1e-13)   # from the left node
         k = seg.k_co            # P is continuous through the jump
         assert np.max(np.abs(Pn - tr.P[1:])) < 1e-12, k
+
+
+def test_a_cutoff_ahead_needs_its_jump():
+    """Segments with an RL10 cutoff ahead propagated without a jump multiplier: an error
+    naming the jump, not a silent pi = 0."""
+    from ascent_guidance.core.variational import jacobian
+    veh, sc, nv = fx.units()
+    R0, V0, m0 = veh.initial_state()
+    seg = build_segments(nv, 0.0, m0 / sc.m, True, False, 0.3, None, 11)
+    assert seg.k_co is not None
+    x = np.array([0.1, 0.9, 0.0, 0.2, 0.1, 0.0])
+    with pytest.raises(ValueError, match="jump"):
+        propagate(seg, R0 / sc.r, V0 / sc.v, x[:3], x[3:])
+    tr = propagate(seg, R0 / sc.r, V0 / sc.v, x[:3], x[3:], jump=Jump(nv, seg.m[seg.k_co], 0.4))
+    with pytest.raises(ValueError, match="jump"):
+        jacobian(seg, tr, nv)
+
+
+def test_exit_pressure_jump_below_the_atmosphere_is_nan():
+    """The atmospheric jump at an altitude below the US76 floor: pi is NaN (the Newton step
+    that produced such an iterate is rejected), never a made-up pressure."""
+    from ascent_guidance.core.slopes import RL10Exit
+    veh, sc, nv = fx.units()
+    j = Jump(nv, 0.6, 0.35, RL10Exit(veh.Ae2 / sc.W, sc.r))
+    low = np.array([1.0 - 6000.0 / sc.r, 0.0, 0.0])
+    assert np.isnan(j(low, np.array([0.1, 0.9, 0.0]), np.array([0.3, 0.9, 0.1])))
+    ok = np.array([1.0 + 20e3 / sc.r, 0.0, 0.0])
+    assert np.isfinite(j(ok, np.array([0.1, 0.9, 0.0]), np.array([0.3, 0.9, 0.1])))

@@ -161,3 +161,23 @@ def test_values_only_fast_path_matches(model):
     for i in range(len(a)):
         cn, ca = model.cn_ca_scalar(float(a[i]), float(M[i]), float(h[i]))
         assert cn == c.CN[i] and ca == c.CA[i]
+
+
+def test_point_evaluation_is_nan_for_a_nan_mach(model):
+    import math
+    from vehicle_sim.aero import aero_point
+    c = aero_point(0.01, math.nan, 1000.0, *model.tables()[:4])
+    assert len(c) == 7 and all(math.isnan(v) for v in c)
+
+
+def test_nested_dispersions_fold_into_one_pair_of_factors(model):
+    """ScaledAero of a ScaledAero keeps one pair of factors, so the vectorised and float paths
+    (and the compiled loops of dynamics.aero_state) give the same numbers."""
+    from vehicle_sim.aero import ScaledAero
+    s = ScaledAero(ScaledAero(model, 1.1, 0.9), 1.2, 0.8)
+    assert (s.base is model and s.ca_scale == 1.1 * 1.2 and s.cn_scale == 0.9 * 0.8)
+    a, M, h = _random_inputs(6)
+    v = s.coefficients(a, M, h)
+    for i in range(len(a)):
+        assert s.coefficients_scalar(float(a[i]), float(M[i]), float(h[i])) == tuple(
+            float(x[i]) for x in v)

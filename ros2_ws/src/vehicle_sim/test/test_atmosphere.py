@@ -148,3 +148,13 @@ def test_vectorised_matches_scalar_and_keeps_shape():
         for k in range(6):
             assert atm[k][i] == pytest.approx(s[k], rel=1e-13, abs=1e-300)
     assert isinstance(us76(1000.0).p, float)
+
+
+def test_point_evaluation_is_nan_below_the_floor_and_for_nan():
+    """The compiled point evaluation (called by kernels after their own validation) gives no
+    made-up atmosphere below the floor: NaNs, as for a NaN altitude."""
+    import math
+    from vehicle_sim.atmosphere import TABLE, us76_point
+    for h in (-5004.5, -6000.0, -1e9, math.nan):
+        assert all(math.isnan(v) for v in us76_point(h, *TABLE))
+    assert us76_point(-5004.0, *TABLE) == us76_scalar(-5004.0)

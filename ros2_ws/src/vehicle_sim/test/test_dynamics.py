@@ -125,9 +125,9 @@ def test_aero_forces_vectorised_matches_rhs():
         thrust = (aux.ssme_thrust + aux.rl10_thrust) / m * bs[i]
         aero_acc = (-f.A[i] * bs[i] + f.N[i] * f.one_n[i]) / m
         np.testing.assert_allclose(d[3:6] - thrust, aero_acc, rtol=1e-9, atol=1e-12)
-        # both run the one force assembly (dynamics.eq45) on floats / arrays; the inputs differ
-        # only by libm vs numpy rounding (math.exp/atan2 vs np.exp/arctan2, a few ulp), so the
-        # outputs agree to a few ulp (measured <= 3 ulp; bound 2e-15 relative)
+        # both run the one force assembly (eq45_air / eq45_forces) with the same point models;
+        # aero_forces normalises the body axis again (b / |b|, an ulp), so the outputs agree
+        # to a few ulp here (the bit-for-bit test below gives both the same unit axis)
         for got, ref in ((aux.angle_of_attack, f.alpha[i]), (aux.axial_force, f.A[i]),
                          (aux.normal_force, f.N[i]), (aux.mach, f.mach[i]),
                          (aux.dynamic_pressure, f.q[i])):
@@ -182,3 +182,13 @@ def test_aero_state_is_the_truth_force_assembly_bit_for_bit():
             assert tuple(atm[j][i] for j in range(6)) == us76_scalar(aux.altitude)
             assert tuple(co[j][i] for j in range(7)) == aero.coefficients_scalar(
                 af.alpha[i], af.mach[i], aux.altitude)
+
+
+def test_aero_state_below_the_atmosphere_raises_one_line():
+    from vehicle_sim.atmosphere import AtmosphereError
+    from vehicle_sim.dynamics import aero_state
+    R = np.array([[VEH.r_e + 1000.0, 0.0, 0.0], [VEH.r_e - 6000.0, 0.0, 0.0]])
+    with pytest.raises(AtmosphereError) as exc:
+        aero_state(R, np.zeros((2, 3)) + 100.0, R, 0.0, VEH)
+    assert "altitude: -6000" in str(exc.value) and "[-5004, inf)" in str(exc.value)
+    assert "\n" not in str(exc.value)

@@ -11,6 +11,8 @@ the paper's form with C_Ai^v = C_A0^v k_i / L^i; h is clamped to a validity rang
 outside it). Every Mach-dependent coefficient is a clamped cubic spline (zero end slopes,
 ``scipy.interpolate.CubicSpline``) over the Mach table and is held at its end value beyond the
 table, so values and first derivatives are continuous everywhere (dC/dM = 0 beyond the table).
+One point evaluation, :func:`aero_point` (compiled), serves the float paths of the truth's RK4
+right-hand side and the vectorised path of the guidance.
 The forces themselves (Eqs. 43-45) are assembled in :mod:`vehicle_sim.dynamics`.
 
 Units: alpha in rad, h in m, coefficients dimensionless (reference area S of the vehicle).
@@ -68,8 +70,8 @@ class AeroTable:
 def mach_cubics(x, r):
     """The 9 Mach-dependent Eq. 46 coefficients: one cubic each in x = M - M_i, Horner form;
     ``r`` = (c3, c2, c1, c0) for each of the 9 functions, flattened (36 entries). Floats or
-    arrays alike (same operations in the same order: the scalar and vectorised paths of
-    :class:`AeroModel` give bit-identical numbers)."""
+    arrays alike; compiled into :func:`aero_point`, which every path of :class:`AeroModel`
+    evaluates."""
     return (r[3] + x * (r[2] + x * (r[1] + x * r[0])),
             r[7] + x * (r[6] + x * (r[5] + x * r[4])),
             r[11] + x * (r[10] + x * (r[9] + x * r[8])),
@@ -128,20 +130,29 @@ _eq46_partials = njit(eq46_partials)
 
 
 @njit
-def aero_point(alpha, mach, h, breaks, flat, h_min, h_max):
-    """(C_N, C_A, dCN/dalpha, dCN/dM, dCA/dalpha, dCA/dM, dCA/dh) at one (alpha, mach >= 0,
-    h): the Mach interval of the clamped spline (``breaks``, ``flat`` (n-1, 36): the 9 cubics
-    per interval, :class:`AeroModel`), held beyond the table, and :func:`mach_cubics`,
-    :func:`eq46`, :func:`eq46_partials` (compiled from the same source). The one evaluation
-    of the model, for the float paths and the vectorised one alike."""
+def mach_row(mach, breaks, flat):
+    """(x = M - M_i, interval i, inside) of the clamped spline for Mach ``mach`` >= 0: held at
+    the end values beyond the table (inside = 0, dC/dM = 0 there)."""
     nint = flat.shape[0]
     if mach >= breaks[nint]:
-        x, i, inside = breaks[nint] - breaks[nint - 1], nint - 1, 0.0
-    elif mach <= breaks[0]:
-        x, i, inside = 0.0, 0, 0.0
-    else:
-        i = np.searchsorted(breaks, mach, side="right") - 1
-        x, inside = mach - breaks[i], 1.0
+        return breaks[nint] - breaks[nint - 1], nint - 1, 0.0
+    if mach <= breaks[0]:
+        return 0.0, 0, 0.0
+    i = np.searchsorted(breaks, mach, side="right") - 1
+    return mach - breaks[i], i, 1.0
+
+
+@njit
+def aero_point(alpha, mach, h, breaks, flat, h_min, h_max):
+    """(C_N, C_A, dCN/dalpha, dCN/dM, dCA/dalpha, dCA/dM, dCA/dh) at one (alpha, mach >= 0,
+    h) (NaNs for a NaN Mach number): the Mach interval of the clamped spline (``breaks``,
+    ``flat`` (n-1, 36): the 9 cubics per interval, :class:`AeroModel`; :func:`mach_row`) and
+    :func:`mach_cubics`, :func:`eq46`, :func:`eq46_partials` (compiled from the same source).
+    The one evaluation of the model, for the float paths and the vectorised one alike."""
+    if mach != mach:
+        nan = math.nan
+        return nan, nan, nan, nan, nan, nan, nan
+    x, i, inside = mach_row(mach, breaks, flat)
     row = flat[i]
     v = _mach_cubics(x, row)
     d = _mach_cubic_slopes(x, row, inside)
@@ -157,12 +168,37 @@ def aero_point(alpha, mach, h, breaks, flat, h_min, h_max):
 
 
 @njit
-def _aero_many(alpha, mach, h, breaks, flat, h_min, h_max):
-    """:func:`aero_point` at every entry of the 1-D arrays: (7, n)."""
+def scaled(c, cn_scale, ca_scale):
+    """The 7 coefficients of :func:`aero_point` with C_N and C_A (and their partials)
+    multiplied by the dispersion factors (:class:`ScaledAero`)."""
+    return (cn_scale * c[0], ca_scale * c[1], cn_scale * c[2], cn_scale * c[3],
+            ca_scale * c[4], ca_scale * c[5], ca_scale * c[6])
+
+
+@njit
+def _mach_many(mach, breaks, flat):
+    """Values and d/dM of the 9 Mach functions at every entry of ``mach``: (n, 9) each."""
+    n = mach.size
+    v = np.empty((n, 9))
+    d = np.empty((n, 9))
+    for k in range(n):
+        x, i, inside = mach_row(mach[k], breaks, flat)
+        a = _mach_cubics(x, flat[i])
+        b = _mach_cubic_slopes(x, flat[i], inside)
+        for j in range(9):
+            v[k, j] = a[j]
+            d[k, j] = b[j]
+    return v, d
+
+
+@njit
+def _aero_many(alpha, mach, h, breaks, flat, h_min, h_max, cn_scale, ca_scale):
+    """:func:`aero_point` (scaled) at every entry of the 1-D arrays: (7, n)."""
     n = alpha.size
     out = np.empty((7, n))
     for k in range(n):
-        c = aero_point(alpha[k], mach[k], h[k], breaks, flat, h_min, h_max)
+        c = scaled(aero_point(alpha[k], mach[k], h[k], breaks, flat, h_min, h_max),
+                   cn_scale, ca_scale)
         for j in range(7):
             out[j, k] = c[j]
     return out
@@ -201,33 +237,13 @@ class AeroModel:
     def mach_coefficients(self, mach):
         """(values, d/dM) of the 9 Eq. 46 coefficient functions, shape (..., 9) each."""
         M = np.asarray(mach, dtype=float)
-        Mc = np.clip(M, self.mach_min, self.mach_max)
-        nint = self._flat.shape[0]
-        i = np.clip(np.searchsorted(self._breaks, Mc, side="right") - 1, 0, nint - 1)
-        x = Mc - self._breaks[i]
-        inside = (M > self.mach_min) & (M < self.mach_max)
-        r = self._flat[i].T
-        return (np.stack(mach_cubics(x, r), axis=-1),
-                np.stack(mach_cubic_slopes(x, r, inside), axis=-1))
+        v, d = _mach_many(np.array(M, dtype=float).ravel(), self._breaks, self._flat)
+        return v.reshape(M.shape + (9,)), d.reshape(M.shape + (9,))
 
     def coefficients(self, alpha, mach, h) -> AeroCoefficients:
         """C_N, C_A and partials at angle of attack ``alpha`` [rad], Mach ``mach`` and
         altitude ``h`` [m]; broadcast over array inputs (floats in, floats out)."""
-        a = np.asarray(alpha, dtype=float)
-        M = np.asarray(mach, dtype=float)
-        hh = np.asarray(h, dtype=float)
-        for name, x in (("alpha", a), ("mach", M), ("h", hh)):
-            if not np.all(np.isfinite(x)):
-                raise AeroConfigError(f"{name}: expected finite values")
-        if np.any(M < 0.0):
-            raise AeroConfigError("mach: expected values >= 0")
-        if a.ndim == 0 and M.ndim == 0 and hh.ndim == 0:
-            return AeroCoefficients(*self.coefficients_scalar(float(a), float(M), float(hh)))
-        a, M, hh = np.broadcast_arrays(a, M, hh)
-        out = _aero_many(np.ascontiguousarray(a).ravel(), np.ascontiguousarray(M).ravel(),
-                         np.ascontiguousarray(hh).ravel(), self._breaks, self._flat,
-                         self.h_min, self.h_max).reshape((7,) + a.shape)
-        return AeroCoefficients(*out)
+        return _coefficients(self, alpha, mach, h)
 
     def tables(self) -> tuple:
         """The arguments of :func:`aero_point` after (alpha, mach, h), and the C_N and C_A
@@ -246,6 +262,25 @@ class AeroModel:
         return aero_point(alpha, mach, h, self._breaks, self._flat, self.h_min, self.h_max)
 
 
+def _coefficients(model, alpha, mach, h) -> AeroCoefficients:
+    """``model.coefficients`` (:class:`AeroModel` or :class:`ScaledAero`): validated inputs,
+    broadcast; one compiled loop over :func:`aero_point` with the model's factors."""
+    a = np.asarray(alpha, dtype=float)
+    M = np.asarray(mach, dtype=float)
+    hh = np.asarray(h, dtype=float)
+    for name, x in (("alpha", a), ("mach", M), ("h", hh)):
+        if not np.all(np.isfinite(x)):
+            raise AeroConfigError(f"{name}: expected finite values")
+    if np.any(M < 0.0):
+        raise AeroConfigError("mach: expected values >= 0")
+    if a.ndim == 0 and M.ndim == 0 and hh.ndim == 0:
+        return AeroCoefficients(*model.coefficients_scalar(float(a), float(M), float(hh)))
+    a, M, hh = np.broadcast_arrays(a, M, hh)
+    out = _aero_many(*(np.array(x, dtype=float).ravel() for x in (a, M, hh)),
+                     *model.tables()).reshape((7,) + a.shape)
+    return AeroCoefficients(*out)
+
+
 class ScaledAero:
     """An Eq. 46 model with C_A and C_N multiplied by constant factors (aerodynamic
     dispersions): C_A = ca_scale C_A^base, C_N = cn_scale C_N^base, and the partials likewise.
@@ -255,6 +290,9 @@ class ScaledAero:
     def __init__(self, base, ca_scale: float = 1.0, cn_scale: float = 1.0):
         for name, v in (("ca_scale", ca_scale), ("cn_scale", cn_scale)):
             _number(name, v, 0.0, 5.0)
+        if isinstance(base, ScaledAero):    # one pair of factors: the same numbers on all paths
+            base, ca_scale, cn_scale = (base.base, base.ca_scale * ca_scale,
+                                        base.cn_scale * cn_scale)
         self.base = base
         self.ca_scale = float(ca_scale)
         self.cn_scale = float(cn_scale)
@@ -264,29 +302,23 @@ class ScaledAero:
             raise AttributeError(name)
         return getattr(self.base, name)
 
-    def _scale(self, c) -> AeroCoefficients:
-        kn, ka = self.cn_scale, self.ca_scale
-        CN, CA, dn_a, dn_m, da_a, da_m, da_h = c
-        return AeroCoefficients(kn * CN, ka * CA, kn * dn_a, kn * dn_m, ka * da_a, ka * da_m,
-                                ka * da_h)
-
     def tables(self) -> tuple:
         """:meth:`AeroModel.tables` of the base model with this model's factors."""
-        t = self.base.tables()
-        return t[:4] + (self.cn_scale * t[4], self.ca_scale * t[5])
+        return self.base.tables()[:4] + (self.cn_scale, self.ca_scale)
 
     def coefficients(self, alpha, mach, h) -> AeroCoefficients:
         """Scaled :meth:`AeroModel.coefficients`."""
-        return self._scale(self.base.coefficients(alpha, mach, h))
+        return _coefficients(self, alpha, mach, h)
 
     def cn_ca_scalar(self, alpha: float, mach: float, h: float) -> tuple[float, float]:
         """Scaled :meth:`AeroModel.cn_ca_scalar`."""
-        CN, CA = self.base.cn_ca_scalar(alpha, mach, h)
-        return self.cn_scale * CN, self.ca_scale * CA
+        c = self.coefficients_scalar(alpha, mach, h)
+        return c[0], c[1]
 
     def coefficients_scalar(self, alpha: float, mach: float, h: float) -> tuple:
-        """Scaled :meth:`AeroModel.coefficients_scalar`."""
-        return tuple(self._scale(self.base.coefficients_scalar(alpha, mach, h)))
+        """Scaled :meth:`AeroModel.coefficients_scalar` (:func:`scaled`)."""
+        return scaled(aero_point(alpha, mach, h, *self.base.tables()[:4]), self.cn_scale,
+                      self.ca_scale)
 
 
 def _number(where: str, value: Any, lo: float, hi: float) -> float:

@@ -133,10 +133,12 @@ def us76_scalar(h: float) -> tuple[float, float, float, float, float, float]:
 
 @njit
 def us76_point(h, lefts, widths, coef, ceil):
-    """(rho, p, a, drho_dh, dp_dh, da_dh) at one geometric altitude h >= H_FLOOR [m] from the
-    cell table (``lefts``, ``widths``, ``coef`` of the Hermite cubics of ln p, ln rho, a) and
+    """(rho, p, a, drho_dh, dp_dh, da_dh) at one geometric altitude h [m] (NaNs below H_FLOOR
+    or for a NaN h: callers that accept input validate it first) from the cell table (``lefts``, ``widths``, ``coef`` of the Hermite cubics of ln p, ln rho, a) and
     the isothermal continuation above the ceiling (``ceil`` = p, rho, a, scale height there).
     The one evaluation of the model (compiled: the guidance core calls it from its kernels)."""
+    if not h >= lefts[0]:                 # below the floor, or NaN: no atmosphere (NaNs)
+        return math.nan, math.nan, math.nan, math.nan, math.nan, math.nan
     if h > H_CEILING:
         e = math.exp(-(h - H_CEILING) / ceil[3])
         p = ceil[0] * e
@@ -185,7 +187,7 @@ def us76(h) -> Atmosphere:
         v = arr[bad | np.isinf(arr)].flat[0]
         raise AtmosphereError(
             f"altitude: {v!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
-    out = _us76_many(np.ascontiguousarray(arr).ravel(), _LEFTS_ARR, _WIDTHS_ARR, _COEF,
+    out = _us76_many(np.array(arr, dtype=float).ravel(), _LEFTS_ARR, _WIDTHS_ARR, _COEF,
                      _CEIL_ARR).reshape((6,) + arr.shape)
     return Atmosphere(*out)
 

@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import gravity as _gravity
-from .aero import AeroCoefficients, AeroModel, ScaledAero, aero_point, default_aero
+from .aero import AeroCoefficients, AeroModel, ScaledAero, aero_point, default_aero, scaled
 from .atmosphere import (H_FLOOR, TABLE, Atmosphere, AtmosphereError, us76_point,
                          us76_scalar)
 from .cases import CaseConfig, case as _case
@@ -252,7 +252,8 @@ def aero_state(R, V, body_axis, t, vehicle, aero: AeroModel | None = None,
     Vw = wind.velocity(R, t) if wind is not None else np.zeros(3)
     Vw = np.broadcast_to(Vw, R.shape)
     shape = R.shape[:-1]
-    flat = [np.ascontiguousarray(np.reshape(a, (-1, 3))) for a in (R, V, b, Vw)]
+    # writable C-ordered copies: one compiled specialisation whatever the inputs' layout
+    flat = [np.array(np.reshape(a, (-1, 3)), dtype=float, order="C") for a in (R, V, b, Vw)]
     out = _aero_many(*flat, np.asarray(vehicle.omega_vec, dtype=float), float(vehicle.r_e),
                      float(vehicle.S), *TABLE, *aero.tables())
     h_min = float(out[0].min()) if out.shape[1] else 0.0
@@ -289,14 +290,12 @@ def _aero_many(R, V, b, Vw, om, r_e, S, lefts, widths, coef, ceil, breaks, flat,
         air = _eq45_air(x, y, z, V[i, 0], V[i, 1], V[i, 2], Vw[i, 0], Vw[i, 1], Vw[i, 2],
                         om[0], om[1], om[2], b[i, 0], b[i, 1], b[i, 2], 0.5 * atm[0], atm[2])
         cx, cy, cz, sa, alpha, mach, q, rx, ry, rz = air
-        c = aero_point(alpha, mach, h, breaks, flat, h_min, h_max)
-        CN, CA = cn_scale * c[0], ca_scale * c[1]
-        A, N, nx, ny, nz = _eq45_forces(q * S, CN, CA, cx, cy, cz, sa)
+        c = scaled(aero_point(alpha, mach, h, breaks, flat, h_min, h_max), cn_scale, ca_scale)
+        A, N, nx, ny, nz = _eq45_forces(q * S, c[0], c[1], cx, cy, cz, sa)
         for j in range(6):
             out[1 + j, i] = atm[j]
-        out[7, i], out[8, i] = CN, CA
-        out[9, i], out[10, i] = cn_scale * c[2], cn_scale * c[3]
-        out[11, i], out[12, i], out[13, i] = ca_scale * c[4], ca_scale * c[5], ca_scale * c[6]
+        for j in range(7):
+            out[7 + j, i] = c[j]
         res = (A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz)
         for j in range(11):
             out[14 + j, i] = res[j]

@@ -67,7 +67,7 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 from .segments import PH_BOTH, PH_LIMIT
-from .vacuum import _K_point
+from .vacuum import _forcing_point
 
 SUBSTEPS = 8          # monitor samples per interval of the solution
 ALPHA_FLOOR = 0.3     # monitor floor relative to the phase mean of M
@@ -87,7 +87,7 @@ def sample_monitor(terms, nv, seg, traj, coll=None):
         return None
     ts, Rs, Vs, Ps = pts
     t, n, S1 = seg.t, seg.tau.size, SUBSTEPS + 1
-    s = _hermite_basis(SUBSTEPS)[0]
+    s = _fractions_of(SUBSTEPS)
     tau = seg.tau[:, None]
     kind = np.repeat(seg.kind, S1)          # each interval with its own phase (A_e, limit)
     ms = np.interp(ts, t, seg.m)
@@ -103,21 +103,9 @@ def sample_monitor(terms, nv, seg, traj, coll=None):
     return edges, M
 
 
-_BASIS: dict = {}
-
-
-def _hermite_basis(k: int):
-    """(s (1, k+1), h00, h01 (1, k+1, 1), h10, h11 (1, k+1)): the sample fractions of
-    :func:`sample_monitor` and the cubic Hermite basis at them (cached per k)."""
-    b = _BASIS.get(k)
-    if b is None:
-        s = np.linspace(0.0, 1.0, k + 1)[None, :]         # both ends of each interval
-        h00 = 2 * s ** 3 - 3 * s ** 2 + 1
-        h10 = s ** 3 - 2 * s ** 2 + s
-        h01 = -2 * s ** 3 + 3 * s ** 2
-        h11 = s ** 3 - s ** 2
-        b = _BASIS[k] = (s, h00[..., None], h10, h01[..., None], h11)
-    return b
+def _fractions_of(k: int) -> np.ndarray:
+    """The sample fractions s = j / k, j = 0..k, of :func:`_monitor_points`, (1, k+1)."""
+    return (np.arange(k + 1) / k)[None, :]
 
 
 def monitor_points(seg, traj, coll=None):
@@ -167,9 +155,8 @@ def _monitor_points(t, tau, f, f_end, R, V, P, W, pv_l, pv_r, qvl, qvr, qrl, qrr
                 Vs[r, c] = h00 * V[i, c] + h10 * acc_l + h01 * V[i + 1, c] + h11 * acc_r
                 z = (P[i, c] + 1j * W[i, c]) * e
                 if with_q:
-                    ql = qvl[i, c] + 1j * qrl[i, c]
-                    qr = qvr[i, c] + 1j * qrr[i, c]
-                    z = z + ql * ((1.0 - e) / 1j) + (qr - ql) * (_K_point(d, e) / tau[i])
+                    z = z + _forcing_point(qvl[i, c] + 1j * qrl[i, c],
+                                           qvr[i, c] + 1j * qrr[i, c], d, tau[i], e)
                 Ps[r, c] = z.real
     return ts, Rs, Vs, Ps
 

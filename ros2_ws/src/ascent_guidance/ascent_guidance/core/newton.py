@@ -35,7 +35,10 @@ def _inf_norm(F) -> float:
 @njit
 def newton_step(J, F, x, step_cap):
     """(dx = -J^-1 F, the step length s <= 1 that caps |s dx| at step_cap max(|x|, 1),
-    whether dx is finite); a singular J raises numpy.linalg.LinAlgError."""
+    whether dx is finite; a non-finite J or F gives no step); a singular J raises
+    numpy.linalg.LinAlgError."""
+    if not (np.all(np.isfinite(J)) and np.all(np.isfinite(F))):
+        return np.full(F.size, np.nan), 0.0, False
     dx = -np.linalg.solve(J, F)
     s = 1.0
     cap = step_cap * max(np.sqrt(np.sum(x * x)), 1.0)

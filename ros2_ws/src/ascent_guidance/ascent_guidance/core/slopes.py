@@ -58,7 +58,7 @@ def continuous_slopes(h, atm):
     drho, dp, da = (np.array(atm.drho_dh, dtype=float).ravel(),
                     np.array(atm.dp_dh, dtype=float).ravel(),
                     np.array(atm.da_dh, dtype=float).ravel())
-    _blend_many(np.ascontiguousarray(h).ravel(), drho, dp, da, *MODEL)
+    _blend_many(np.array(h, dtype=float).ravel(), drho, dp, da, *MODEL)
     return drho.reshape(h.shape), dp.reshape(h.shape), da.reshape(h.shape)
 
 

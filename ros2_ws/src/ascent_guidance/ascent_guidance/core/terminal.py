@@ -89,7 +89,7 @@ def jump_partials(R, V, P, T2, D2, dD2, m, lam_m, c2):
     one_r = R / r
     den = _dot(one_r, V)
     pn = np.sqrt(_dot(P, P))
-    pi = ((T2 - D2) * pn / m - lam_m * T2 / c2) / den
+    pi = jump_pi(R, V, P, T2, D2, m, lam_m, c2)
     # H_R V, H_R = (I - 1_R 1_R^T) / r
     HRV = (V - one_r * _dot(one_r, V)) / r
     pi_P = (T2 - D2) * (P / pn) / (m * den)

@@ -11,12 +11,12 @@ integrals I_c, I_s of Eq. 32 by Simpson's rule (Eq. 33) on the interval's two en
 midpoint; the integrand is 1_p f cos/sin with f = T_vac/m off the limit and a_bar on it.
 The RL10-cutoff jump Q(t_co-) = Q(t_co+) - pi 1_R (Eq. 23) is applied at the node t_co.
 
-Implementation note (same algebra, vectorised): with z_S = R + iV and z_lambda = P - iQ,
+Implementation note (same algebra, complex form): with z_S = R + iV and z_lambda = P - iQ,
 phi(tau) is multiplication by exp(-i tau), Gamma_I [I_c; I_s] = i exp(-i tau) T (I_c + i I_s),
 Gamma_p p = (1 - exp(-i tau)) p and Gamma_q [q_V; q_R] = (q_V + i q_R)(1 - exp(-i tau))/i.
 In the frame rotating with exp(i (t - t_ref)) the per-interval recursions of Eqs. 27/35 and
-28/36 become cumulative sums, so the cost is linear in the node count with no per-node
-Python loop.
+28/36 become cumulative sums, so the cost is linear in the node count; the sums run in
+compiled loops (:func:`_prepare`, :func:`sweep`; numba, :mod:`vehicle_sim.jit`).
 """
 from __future__ import annotations
 
@@ -64,15 +64,26 @@ def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory
     all intervals (Eq. 33) are accumulated in the rotating frame (compiled: :func:`sweep`).
     """
     k = -1 if seg.k_co is None else seg.k_co
+    jargs = jump_args(seg, jump)
     zc0 = np.asarray(P0, dtype=float) + 1j * np.asarray(W0, dtype=float)
     zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
-    zs, zc, zm, W_minus, pi = sweep(*_prepared(seg, coll), k, zs0, zc0,
-                                    _NO_JUMP if jump is None else jump.args, MODEL)
+    zs, zc, zm, W_minus, pi = sweep(*_prepared(seg, coll), k, zs0, zc0, jargs, MODEL)
     return Trajectory(R=zs.real, V=zs.imag, P=zc.real, W=zc.imag, P_mid=zm.real,
                       W_co_minus=W_minus if k >= 0 else None, pi=pi)
 
 
 _NO_JUMP = (0.0, 1.0, 0.0, 1.0, 0.0, 1.0)
+
+
+def jump_args(seg: Segments, jump) -> tuple:
+    """The kernels' jump arguments (:attr:`.terminal.Jump.args`); a placeholder when there
+    is no cutoff ahead. A cutoff ahead without a jump is a caller's error."""
+    if jump is not None:
+        return jump.args
+    if seg.k_co is not None:
+        raise ValueError("jump: the segments have an RL10 cutoff ahead (k_co) but no jump "
+                         "multiplier was given")
+    return _NO_JUMP
 
 
 @njit
@@ -200,13 +211,11 @@ def _prepared(seg: Segments, coll):
     return out
 
 
+@njit
 def _K(s, e):
     """K(s) = int_0^s exp(-i (s - u)) u du (linear forcing of the phi oscillator), with
-    e = exp(-i s); floats or arrays."""
+    e = exp(-i s); floats or arrays of one shape."""
     return s * (1.0 - e) / 1j - (1.0 + 1j * s) * e + 1.0
-
-
-_K_point = njit(_K)
 
 
 @njit
@@ -244,8 +253,8 @@ def _prepare(t, tau, f, f_mid, f_end, pl, pr, ql, qr, with_coll):
     for i in range(n):
         eh = np.exp(-0.5j * tau[i])
         ef = np.exp(-1j * tau[i])
-        Kf = _K_point(tau[i], ef) / tau[i]
-        Kh = _K_point(0.5 * tau[i], eh) / tau[i]
+        Kf = _K(tau[i], ef) / tau[i]
+        Kh = _K(0.5 * tau[i], eh) / tau[i]
         for j in range(3):
             dq = qr[i, j] - ql[i, j]
             acc[j] += E[i + 1] * (ql[i, j] * ((1.0 - ef) / 1j) + dq * Kf)
@@ -265,14 +274,23 @@ def _split_coll(coll):
     return pvl, pvr, qvl + 1j * qrl, qvr + 1j * qrr
 
 
+def forcing(ql, qr, d, tau, e):
+    """The forcing part of Eq. 36 a time d into an interval of length tau, for terms q = q_V +
+    i q_R varying linearly from q_l to q_r (constant: q_l = q_r), e = exp(-i d): q_l (1 -
+    e)/i + (q_r - q_l) K(d) / tau. Floats or arrays."""
+    return ql * ((1.0 - e) / 1j) + (qr - ql) * (_K(d, e) / tau)
+
+
+_forcing_point = njit(forcing)
+
+
 def _costate_forcing(coll_q, j, d, tau):
     """Forcing part of Eq. 36 a time d into interval j; coll_q = (q_V_l, q_V_r, q_R_l, q_R_r)."""
     ql = coll_q[0][j] + 1j * coll_q[2][j]
     qr = coll_q[1][j] + 1j * coll_q[3][j]
     d = np.asarray(d, dtype=float)[..., None]
     tau = np.asarray(tau, dtype=float)[..., None]
-    e = np.exp(-1j * d)
-    return ql * ((1.0 - e) / 1j) + (qr - ql) * (_K(d, e) / tau)
+    return forcing(ql, qr, d, tau, np.exp(-1j * d))
 
 
 def primer_at(t_nodes, P, W, coll_q, t):

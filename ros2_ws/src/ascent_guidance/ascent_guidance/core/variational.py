@@ -25,7 +25,7 @@ from vehicle_sim.jit import njit
 
 from .slopes import MODEL
 from .terminal import jump_partials_at, psi_partials
-from .vacuum import _NO_JUMP
+from .vacuum import jump_args
 
 
 @njit
@@ -117,8 +117,7 @@ def sensitivities(seg, traj, jump=None, want_co=False):
     ``want_co`` also dS(t_co-) / d lambda_0 (None when there is no cutoff ahead)."""
     k = -1 if seg.k_co is None else seg.k_co
     out = _jacobian(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, traj.R, traj.V, traj.P,
-                    traj.W, traj.P_mid, k, _NO_JUMP if jump is None else jump.args, MODEL,
-                    1.0, _ONE)
+                    traj.W, traj.P_mid, k, jump_args(seg, jump), MODEL, 1.0, _ONE)
     if want_co:
         return out[2], out[3], None if k < 0 else out[4]
     return out[2], out[3]
@@ -132,7 +131,7 @@ def jacobian(seg, traj, nv, jump=None, with_cutoff=False):
     returns d h(t_co) / d lambda_0 = 1_R^T dR(t_co) / d lambda_0 (6,)."""
     out = _jacobian(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, traj.R, traj.V, traj.P,
                     traj.W, traj.P_mid, -1 if seg.k_co is None else seg.k_co,
-                    _NO_JUMP if jump is None else jump.args, MODEL, nv.r_fs, nv.plane_normal)
+                    jump_args(seg, jump), MODEL, nv.r_fs, nv.plane_normal)
     if not with_cutoff:
         return out[0]
     return out[0], out[1]
