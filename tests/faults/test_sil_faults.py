@@ -103,8 +103,13 @@ def test_guidance_restart_in_flight(campaign):
     t_kill = rows["guidance_sigkill_restart"]["observed"]["killed_at_t_s"]
     assert 60.0 <= t_kill < 70.0
     assert "restarted in flight" in _guidance_log(campaign, "restart", "guidance_restarted")
-    after = [s for s in fl.solutions(log) if s["t0"] >= t_kill - 1e-6]
+    # the restarted process's solutions (its ids count from 1 again; the old process may
+    # publish its solve at the kill's time step before the signal arrives)
+    after = fl.solutions_after_restart(log)
+    before = fl.solutions(log)[:len(fl.solutions(log)) - len(after)]
+    assert before and all(s["t0"] <= t_kill + 1e-6 for s in before)
     assert after[0]["id"] == 1 and after[0]["success"]          # cold solve, converged
+    assert after[0]["t0"] >= t_kill - 1e-6
     assert all(s["success"] for s in after)
     t, m = fl.commands(log)
     assert set(m[t > after[0]["t0"] + 0.5].tolist()) <= {0, 4}  # CLOSED_LOOP / TERMINAL_HOLD

@@ -95,7 +95,7 @@ def restart_rows(log, hooks, out_dir) -> list[dict]:
     t_kill = kill.get("t_sim", math.nan)
     lines = fl.log_lines(out_dir, "guidance_restarted")
     resumed = [ln for ln in lines if "restarted in flight" in ln]
-    sols = [s for s in fl.solutions(log) if s["t0"] >= t_kill - 1e-6]
+    sols = fl.solutions_after_restart(log)
     first = sols[0] if sols else None
     t_c, modes = fl.commands(log)
     after = modes[t_c > (first["t0"] if first else math.inf)]
@@ -106,7 +106,7 @@ def restart_rows(log, hooks, out_dir) -> list[dict]:
            "modes_after": sorted({fl.flymod.MODE_NAMES[int(m)] for m in after}),
            "within_table2": in_t2, "beyond": why}
     ok = (bool(resumed) and first is not None and first["id"] == 1 and first["success"]
-          and in_t2)
+          and first["t0"] >= t_kill - 1e-6 and in_t2)
     return [_row("guidance_sigkill_restart",
                  "guidance SIGKILLed at t = 60 s, restarted: resumes in flight, cold solve from "
                  "the current nav state converges, MECO within |Table 2 case 1|", obs, ok, terr)]

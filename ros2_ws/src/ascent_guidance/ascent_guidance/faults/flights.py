@@ -115,6 +115,15 @@ def solutions(log) -> list[dict]:
             for i in range(len(log.solution_messages))]
 
 
+def solutions_after_restart(log) -> list[dict]:
+    """The solutions of a guidance process restarted in flight: those after the last reset of
+    the solution ids (a new process counts from 1 again). Not "t0 after the kill": the old
+    process may publish its solve of the kill's very time step before the signal arrives."""
+    sols = solutions(log)
+    k = max((i for i in range(1, len(sols)) if sols[i]["id"] <= sols[i - 1]["id"]), default=None)
+    return [] if k is None else sols[k:]
+
+
 def terminal_errors_paper_units(log) -> dict:
     """The flight's Table 1-2 row (``report.paper_units``) and its MECO time."""
     from vehicle_sim.vehicle import load_vehicle
