@@ -261,9 +261,8 @@ def aero_state(R, V, body_axis, t, vehicle, aero: AeroModel | None = None,
         raise AtmosphereError(
             f"altitude: {h_min!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
     cols = [c.reshape(shape) for c in out]
-    h, atm, co = cols[0], Atmosphere(*cols[1:7]), AeroCoefficients(*cols[7:14])
+    atm, co = Atmosphere(*cols[1:7]), AeroCoefficients(*cols[7:14])
     A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz = cols[14:25]
-    del h
     Vr = np.stack((rx, ry, rz), axis=-1)
     one_n = np.stack((nx, ny, nz), axis=-1)
     if R.ndim == 1:

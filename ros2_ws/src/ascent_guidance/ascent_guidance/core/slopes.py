@@ -81,5 +81,5 @@ class RL10Exit:
     def __init__(self, f_rl10: float, r_scale: float):
         self.args = (float(f_rl10), float(r_scale))
 
-    def __call__(self, h_nd, slope=True):
+    def __call__(self, h_nd):
         return rl10_terms(float(h_nd), *self.args, *MODEL)

@@ -172,14 +172,13 @@ def lambda_m_nodes(nv, seg, traj, D_lr=None, D_f=0.0, PpV_f=0.0):
     Dl, Dr = (np.zeros(n), np.zeros(n)) if D_lr is None else D_lr
     return _lambda_m(nv.a_bar, nv.c1, nv.T1, nv.T2, seg.kind, seg.tau, seg.m, seg.m_mid,
                      traj.R[-1], traj.V[-1], traj.P, traj.W[-1], traj.P_mid,
-                     np.asarray(Dl, dtype=float), np.asarray(Dr, dtype=float),
-                     D_lr is not None, float(D_f), float(PpV_f))
+                     np.asarray(Dl, dtype=float), np.asarray(Dr, dtype=float), float(D_f),
+                     float(PpV_f))
 
 
 @njit
-def _lambda_m(a, c1, T1, T2, kind, tau, m, m_mid, R, V, P, W, P_mid, Dl, Dr, with_D, D_f,
-              PpV_f):
-    """:func:`lambda_m_nodes` on arrays (W = -Q at t_f)."""
+def _lambda_m(a, c1, T1, T2, kind, tau, m, m_mid, R, V, P, W, P_mid, Dl, Dr, D_f, PpV_f):
+    """:func:`lambda_m_nodes` on arrays (W = -Q at t_f; D = 0 in vacuum)."""
     n = tau.size
     N = n + 1
     pn = np.empty(N)
@@ -198,10 +197,8 @@ def _lambda_m(a, c1, T1, T2, kind, tau, m, m_mid, R, V, P, W, P_mid, Dl, Dr, wit
         g_l = thrust * pn[i] / m[i] ** 2
         g_r = thrust * pn[i + 1] / m[i + 1] ** 2
         g_m = thrust * pm / m_mid[i] ** 2
-        integ = tau[i] * (g_l + 4 * g_m + g_r) / 6.0
-        if with_D:
-            integ = integ - 0.5 * tau[i] * (Dl[i] * pn[i] / m[i] ** 2
-                                            + Dr[i] * pn[i + 1] / m[i + 1] ** 2)
+        integ = (tau[i] * (g_l + 4 * g_m + g_r) / 6.0
+                 - 0.5 * tau[i] * (Dl[i] * pn[i] / m[i] ** 2 + Dr[i] * pn[i + 1] / m[i + 1] ** 2))
         lam[i] = lam[i + 1] - integ
     return lam
 

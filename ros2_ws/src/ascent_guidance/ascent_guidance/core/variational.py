@@ -112,20 +112,6 @@ def _jacobian(t, tau, f, f_mid, f_end, R, V, P, W, P_mid, k, jump, model, r_fs, 
     return J, dh, dS, G, dS_co
 
 
-def sensitivities(seg, traj, jump=None, want_co=False):
-    """dS_f / d lambda_0 and d lambda_f / d lambda_0 (the Theta blocks of A12); with
-    ``want_co`` also dS(t_co-) / d lambda_0 (None when there is no cutoff ahead)."""
-    k = -1 if seg.k_co is None else seg.k_co
-    out = _jacobian(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, traj.R, traj.V, traj.P,
-                    traj.W, traj.P_mid, k, jump_args(seg, jump), MODEL, 1.0, _ONE)
-    if want_co:
-        return out[2], out[3], None if k < 0 else out[4]
-    return out[2], out[3]
-
-
-_ONE = np.ones(3)
-
-
 def jacobian(seg, traj, nv, jump=None, with_cutoff=False):
     """Jacob = Psi_S Theta_12 + Psi_lambda Theta_22 (A16), 6x6; ``with_cutoff`` also
     returns d h(t_co) / d lambda_0 = 1_R^T dR(t_co) / d lambda_0 (6,)."""
