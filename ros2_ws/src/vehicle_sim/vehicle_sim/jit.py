@@ -15,8 +15,8 @@ named by a hash of all kernel sources (:func:`source_key`: the ``*.py`` of vehic
 ascent_guidance/core), in :func:`cache_root` (``ASCENT_NUMBA_CACHE`` or ``NUMBA_CACHE_DIR``, else
 ``$XDG_CACHE_HOME/ascent_guidance/numba`` or ``~/.cache/...``, else a per-user directory
 under the system temp dir when those are not writable): a change of any of them compiles
-afresh, and checkouts of the same code share one cache. ``scripts/setup`` fills it
-(``python -m ascent_guidance.core.kernels``).
+afresh; each checkout has its own (numba keys entries by the file's path). ``scripts/setup``
+fills it (``python -m ascent_guidance.core.kernels``).
 """
 from __future__ import annotations
 
@@ -47,11 +47,12 @@ def _kernel_sources() -> list[str]:
 
 
 def source_key() -> str:
-    """Hash of the kernel sources (names and contents) and of the numba version."""
+    """Hash of the kernel sources (real paths and contents) and of the numba version."""
     h = hashlib.sha256(numba.__version__.encode())
     for f in _kernel_sources():
-        h.update(os.path.basename(os.path.dirname(f)).encode() + b"/"
-                 + os.path.basename(f).encode() + b"\0")
+        # the real path too: numba keys its entries by the source file's path, so a checkout
+        # gets its own directory (and its own COMPLETE mark, core/kernels.py)
+        h.update(f.encode() + b"\0")
         with open(f, "rb") as fh:
             h.update(fh.read())
     return h.hexdigest()[:16]
