@@ -1,10 +1,12 @@
 """Gravity: inverse-square, J2 against the gradient of the J2 potential, linear, none."""
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from vehicle_sim.gravity import GravityError, acceleration, make_scalar, spin_axis
+from vehicle_sim.gravity import (GravityError, acceleration, central_point, make_scalar,
+                                 spin_axis)
 from vehicle_sim.vehicle import load_vehicle
 
 VEH = load_vehicle()
@@ -44,6 +46,13 @@ def test_scalar_matches_vectorised(model, j2):
     for R in PTS:
         np.testing.assert_allclose(f(*map(float, R)), acceleration(R, VEH, model, j2),
                                    rtol=1e-14, atol=1e-300)
+
+
+def test_compiled_central_point_is_the_vectorised_model_bit_for_bit():
+    """gravity.central_point (the guidance's nodal kernels) = acceleration without J2."""
+    g = acceleration(PTS, dataclasses.replace(VEH, j2=0.0))
+    for R, gv in zip(PTS, g):
+        assert central_point(*map(float, R), VEH.mu) == tuple(gv)
 
 
 def test_linear_and_none():

@@ -15,7 +15,10 @@ import math
 
 import numpy as np
 
-__all__ = ["GravityError", "MODELS", "acceleration", "make_scalar", "spin_axis"]
+from .jit import njit
+
+__all__ = ["GravityError", "MODELS", "acceleration", "central_point", "make_scalar",
+           "spin_axis"]
 
 MODELS = ("inverse-square", "linear", "none")
 
@@ -60,6 +63,16 @@ def acceleration(R, vehicle, model: str = "inverse-square", j2: float | None = N
         g = g - 1.5 * J2 * vehicle.mu * vehicle.r_e**2 / r2**2 / r * (
             (1.0 - 5.0 * z * z / r2) * R + 2.0 * z * k)
     return g
+
+
+@njit
+def central_point(x, y, z, mu):
+    """The central (inverse-square) term of :func:`acceleration` at one position [m]: the
+    same operations, so the same bits, as a tuple (gx, gy, gz) [m/s^2] (compiled; for the
+    guidance's nodal kernels). No validation."""
+    r2 = x * x + y * y + z * z
+    d = r2 * np.sqrt(r2)
+    return -mu * x / d, -mu * y / d, -mu * z / d
 
 
 def make_scalar(vehicle, model: str = "inverse-square", j2: float | None = None):

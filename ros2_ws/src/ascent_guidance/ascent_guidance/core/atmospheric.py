@@ -6,8 +6,10 @@ the phase of interval i (so t_co and t_a nodes carry two values). Option (not in
 ``collocation='linear'``): the terms vary linearly between the two nodal values instead;
 the propagation stays closed form (:mod:`.vacuum`). Models are imported from
 vehicle_sim (never re-implemented): US76 atmosphere (rho, p, a and d/dh), the Eq. 46 aero
-coefficients with partials, the wind profile, the force assembly ``aero_state`` (Eqs.
-43-45) and the gravity model.
+coefficients with partials, the wind profile, the force assembly of Eqs. 43-45 and the
+gravity model; at the nodes they run as their compiled point evaluations in one loop
+(:func:`_nodal_fields`: ``dynamics._aero_many``, the loop of ``aero_state``, and
+``gravity.central_point``), the J2 term and the wind profile as their Python models.
 
 With 1_b = 1_p (Eq. 17), P.N 1_n = 0 identically (1_n is normal to 1_b), so
 
@@ -40,14 +42,16 @@ import numpy as np
 
 from vehicle_sim import gravity as vs_gravity
 from vehicle_sim.aero import ScaledAero, default_aero
-from vehicle_sim.dynamics import aero_state
+from vehicle_sim.atmosphere import H_FLOOR, AtmosphereError
+from vehicle_sim.gravity import central_point
+from vehicle_sim.dynamics import DynamicsError, _aero_many
 from vehicle_sim.winds import make_wind
 
 from vehicle_sim.jit import njit
 
 from .grid import monitor_points
 from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
-from .slopes import RL10Exit
+from .slopes import MODEL, RL10Exit, blend_point
 from .segments import PH_BOTH, PH_LIMIT
 
 
@@ -81,6 +85,120 @@ def _drag_gradients(Vr, b, one_r, alpha, q, mach, CA, dCA_dM, dCA_da, dCA_dh, rh
     return g_u, g_R
 
 
+_EMPTY3 = np.zeros((0, 3))
+_EMPTY33 = np.zeros((0, 3, 3))
+# aero tables for the gravity-only call (atmosphere off: never read)
+_NO_AERO = (np.zeros(2), np.zeros((1, 2)), 0.0, 1.0, 1.0, 1.0)
+
+
+@njit
+def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, r_s, v_s, W_s,
+                  g_s, mu, om, r_e, S, kinks, blend, lefts, widths, coef, ceil, breaks, flat,
+                  h_min, h_max, cn_scale, ca_scale):
+    """The nodal quantities of :meth:`CollocationTerms.nodal` (nondimensional; module
+    docstring) at the points (rows), in one compiled loop:
+
+    (A, N 1_n, dA/dV, dA/dR, p_a, dp_a/dh, g_c, (dg_c/dR)^T P, 1_R, status, bad value).
+
+    The models are vehicle_sim's (``dynamics._aero_many``: US76, Eq. 45, Eq. 46 at each
+    point, as ``aero_state``), the slopes blended near the US76 boundaries
+    (:func:`.slopes.blend_point`), the drag gradients of :func:`_drag_gradients`.
+    ``Vw`` the wind velocity at the points [m/s] (no rows: calm), ``Jw`` its position
+    Jacobian (no rows: none); ``grav`` 0 no gravity compensation ('linear'), 1 inverse
+    square, 2 the given ``gc_in``, ``GP_in`` (J2); ``atmos`` False: gravity terms only.
+    status: 0 ok; 1 a non-finite input; 2 a zero costate (no body axis); 3 a point below
+    the US76 floor among the first ``n_req`` (bad = its altitude [m]); 4 such a point after
+    them (the fields of those points are then not usable)."""
+    n = R_nd.shape[0]
+    A = np.zeros(n)
+    N1n = np.zeros((n, 3))
+    gV = np.zeros((n, 3))
+    gR = np.zeros((n, 3))
+    pa = np.zeros(n)
+    dpa = np.zeros(n)
+    gc = np.zeros((n, 3))
+    GP = np.zeros((n, 3))
+    one_r = np.empty((n, 3))
+    R = R_nd * r_s
+    V = V_nd * v_s
+    if not (np.all(np.isfinite(R)) and np.all(np.isfinite(V)) and np.all(np.isfinite(P_nd))):
+        return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 1, 0.0
+    w2 = mu / r_e ** 3
+    for i in range(n):
+        r = np.sqrt(R[i, 0] * R[i, 0] + R[i, 1] * R[i, 1] + R[i, 2] * R[i, 2])
+        for c in range(3):
+            one_r[i, c] = R[i, c] / r
+        if grav == 1:
+            # the vehicle_sim gravity model (inverse square, no J2) + omega^2 R (Eq. 4)
+            g = central_point(R[i, 0], R[i, 1], R[i, 2], mu)
+            for c in range(3):
+                gc[i, c] = (g[c] + w2 * R[i, c]) / g_s
+            # (dg_c/dR)^T P nondimensional: (3 (1_R.P) 1_R - P) / r^3 + P
+            x, y, z = R_nd[i, 0], R_nd[i, 1], R_nd[i, 2]
+            rn = np.sqrt(x * x + y * y + z * z)
+            ux, uy, uz = x / rn, y / rn, z / rn
+            rp = ux * P_nd[i, 0] + uy * P_nd[i, 1] + uz * P_nd[i, 2]
+            u = (ux, uy, uz)
+            for c in range(3):
+                GP[i, c] = (3.0 * rp * u[c] - P_nd[i, c]) / rn ** 3 + P_nd[i, c]
+        elif grav == 2:
+            for c in range(3):
+                gc[i, c] = gc_in[i, c]
+                GP[i, c] = GP_in[i, c]
+    if not atmos:
+        return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 0, 0.0
+    b = np.empty((n, 3))
+    bu = np.empty((n, 3))
+    for i in range(n):
+        pn = np.sqrt(P_nd[i, 0] ** 2 + P_nd[i, 1] ** 2 + P_nd[i, 2] ** 2)
+        if not pn > 0.0:
+            return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 2, 0.0
+        for c in range(3):
+            b[i, c] = P_nd[i, c] / pn
+        bn = np.sqrt(b[i, 0] ** 2 + b[i, 1] ** 2 + b[i, 2] ** 2)   # as aero_state
+        for c in range(3):
+            bu[i, c] = b[i, c] / bn
+    wind = Vw if Vw.shape[0] else np.zeros((n, 3))
+    out = _aero_many(R, V, bu, wind, om, r_e, S, lefts, widths, coef, ceil, breaks, flat,
+                     h_min, h_max, cn_scale, ca_scale)
+    status, bad = 0, 0.0
+    for i in range(n):
+        if not out[0, i] >= H_FLOOR:
+            if i < n_req:
+                return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 3, out[0, i]
+            status = 4
+    drho = out[4].copy()
+    dp = out[5].copy()
+    da = out[6].copy()
+    for i in range(n):
+        if out[0, i] >= H_FLOOR:
+            drho[i], dp[i], da[i] = blend_point(out[0, i], drho[i], dp[i], da[i], kinks,
+                                                blend, lefts, widths, coef, ceil)
+    Vr = np.empty((n, 3))
+    for i in range(n):
+        Vr[i, 0], Vr[i, 1], Vr[i, 2] = out[22, i], out[23, i], out[24, i]
+    g_u, g_R = _drag_gradients(Vr, b, one_r, out[19], out[21], out[20], out[8], out[12],
+                               out[11], out[13], out[1], out[3], drho, da, om, S)
+    if Jw.shape[0]:
+        for i in range(n):
+            for j in range(3):
+                s = 0.0
+                for k in range(3):
+                    s += Jw[i, k, j] * g_u[i, k]
+                g_R[i, j] -= s
+    r2 = r_s ** 2                   # Scales.pressure: p [Pa] -> p r_bar^2 / W_bar
+    for i in range(n):
+        A[i] = out[14, i] / W_s
+        Nw = out[15, i] / W_s
+        pa[i] = out[2, i] * r2 / W_s
+        dpa[i] = dp[i] * r2 / W_s * r_s
+        for c in range(3):
+            N1n[i, c] = Nw * out[16 + c, i]
+            gV[i, c] = g_u[i, c] * v_s / W_s
+            gR[i, c] = g_R[i, c] * r_s / W_s
+    return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, status, bad
+
+
 class NodalAtmos:
     """Phase-independent atmospheric quantities at the nodes (nondimensional)."""
 
@@ -109,54 +227,68 @@ class CollocationTerms:
         self._monitor_pts = None     # (seg, traj, coll, points) of monitor_points
         # the RL10 exit-pressure term of the jump (PAPER_NOTES 1)
         self.p_rl10 = RL10Exit(vehicle.Ae2 / sc.W, sc.r) if atmosphere else None
+        self._omega = np.array(vehicle.omega_vec, dtype=float)
 
     # --- nodal values ---------------------------------------------------------------------
     def nodal(self, t_nd, R_nd, V_nd, P_nd, extra=None) -> NodalAtmos:
         """Nodal atmospheric quantities at the points (R_nd, V_nd, P_nd) at time t_nd[0].
 
         ``extra``: None or (t, R, V, P) of more points (those of the node-placement monitor,
-        :func:`.grid.monitor_points`) whose :meth:`forces` are evaluated in the same
-        vectorised model calls (one call of the vehicle_sim models instead of two; the
-        models are elementwise, so the numbers are those of separate calls) and kept for
-        the next :meth:`forces` call on exactly those points."""
-        sc, veh = self.sc, self.vehicle
+        :func:`.grid.monitor_points`) evaluated in the same compiled call (the models are
+        elementwise, so the numbers are those of separate calls) whose :meth:`forces` are
+        kept for the next :meth:`forces` call on exactly those points (unless a model
+        rejects one of them: then the monitor meets the same error in its own call)."""
         self._prefetched = None
         n = R_nd.shape[0]
-        R = R_nd * sc.r
+        t_si = float(t_nd[0] * self.sc.t)
+        with_extra = (self.atmosphere and extra is not None
+                      and float(extra[0][0] * self.sc.t) == t_si)
+        pts = (R_nd, V_nd, P_nd)
+        if with_extra:
+            pts = [np.concatenate([a, b]) for a, b in zip(pts, extra[1:])]
+        f = self._fields(t_si, *pts, n)
+        if with_extra:
+            if f[-1]:
+                self._prefetched = (t_si, extra[1], extra[2], extra[3],
+                                    (f[0][n:], f[1][n:], f[4][n:]))
+            f = tuple(x[:n] for x in f[:9])
+        return NodalAtmos(*f[:9])
 
-        V = V_nd * sc.v
-        r = np.linalg.norm(R, axis=1)
-        one_r = R / r[:, None]
-        z3 = np.zeros((n, 3))
+    def _fields(self, t_si, R_nd, V_nd, P_nd, n_req):
+        """The compiled nodal models (:func:`_nodal_fields`) at the points: (A, N 1_n,
+        dA/dV, dA/dR, p_a, dp_a/dh, g_c, (dg_c/dR)^T P, 1_R, whether the points after the
+        first ``n_req`` are inside the models' ranges too); raises a ValueError naming the
+        field when one of the first ``n_req`` is not."""
+        sc, veh = self.sc, self.vehicle
+        R_nd, V_nd, P_nd = (np.ascontiguousarray(a, dtype=float) for a in (R_nd, V_nd, P_nd))
+        n = R_nd.shape[0]
+        Vw, Jw = _EMPTY3, _EMPTY33
+        if self.wind is not None:
+            R = R_nd * sc.r
+            Vw = np.array(np.broadcast_to(self.wind.velocity(R, t_si), R.shape), dtype=float)
+            if not self.wind.calm:
+                Jw = self._wind_jac(R, t_si)
+        grav, gc, GP = 0, _EMPTY3, _EMPTY3
         if self.gravity == "inverse-square":
-            gc = (vs_gravity.acceleration(R, veh) + (veh.mu / veh.r_e ** 3) * R) / sc.g
-            GP = self._grav_grad_P(R_nd, P_nd)
-        else:
-            gc, GP = z3, z3
-        if not self.atmosphere:
-            zn = np.zeros(n)
-            return NodalAtmos(zn, z3, z3, z3, zn, zn, gc, GP, one_r)
-        b = P_nd / np.linalg.norm(P_nd, axis=1, keepdims=True)
-        t_si = float(t_nd[0] * sc.t)
-        both = None
-        if extra is not None and float(extra[0][0] * sc.t) == t_si:
-            both = self._with_extra(R, V, b, t_si, extra)
-        if both is None:
-            af, co, atm = aero_state(R, V, b, t_si, veh, self.aero, self.wind)
-        else:
-            af, co, atm = both
-        h = r - veh.r_e
-        drho_dh, dp_dh, da_dh = continuous_slopes(h, atm)
-        g_u, g_R = _drag_gradients(af.V_r, b, one_r, af.alpha, af.q, af.mach, co.CA,
-                                   co.dCA_dM, co.dCA_dalpha, co.dCA_dh, atm.rho, atm.a,
-                                   drho_dh, da_dh, veh.omega_vec, veh.S)
-        if self.wind is not None and not self.wind.calm:
-            g_R -= np.einsum("nij,ni->nj", self._wind_jac(R, t_si), g_u)
-        W = sc.W
-        # pressure in units such that (A_e / r_bar^2) p is a force / W_bar (nondim.Scales)
-        A, N1n, pa = self._force_fields(af.A, af.N, af.one_n, atm.p)
-        return NodalAtmos(A, N1n, g_u * sc.v / W, g_R * sc.r / W, pa,
-                          sc.pressure(dp_dh) * sc.r, gc, GP, one_r)
+            grav = 1
+            if veh.j2:     # the J2 term by the vehicle_sim model (central differences)
+                grav = 2
+                gc = (vs_gravity.acceleration(R_nd * sc.r, veh)
+                      + (veh.mu / veh.r_e ** 3) * (R_nd * sc.r)) / sc.g
+                GP = self._grav_grad_P(R_nd, P_nd)
+        aero = self.aero.tables() if self.atmosphere else _NO_AERO
+        out = _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc, GP, grav, self.atmosphere, n_req,
+                            sc.r, sc.v, sc.W, sc.g, veh.mu, self._omega, veh.r_e, veh.S,
+                            *MODEL, *aero)
+        status, bad = out[9], out[10]
+        if status == 1:
+            raise DynamicsError("R, V, P: expected finite vectors of shape (n, 3)")
+        if status == 2:
+            raise DynamicsError("body_axis: expected a non-zero vector")
+        if status == 3:
+            raise AtmosphereError(
+                f"altitude: {bad!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
+        return out[:9] + (status == 0 and n > n_req,)
 
     def monitor_points(self, seg, traj, coll):
         """:func:`.grid.monitor_points`, kept for the last (seg, traj, coll) (the same
@@ -168,48 +300,17 @@ class CollocationTerms:
         self._monitor_pts = (seg, traj, coll, pts)
         return pts
 
-    def _with_extra(self, R, V, b, t_si, extra):
-        """The model calls of :meth:`nodal` on its n points and the ``extra`` points at
-        once: (forces, coefficients, atmosphere) of the n points, the forces of the extra
-        points kept in ``_prefetched``; None if a model rejects an extra point (then the
-        monitor meets the same error in its own call, as without the prefetch)."""
-        sc, veh = self.sc, self.vehicle
-        n = R.shape[0]
-        _, Rx_nd, Vx_nd, Px_nd = extra
-        bx = Px_nd / np.linalg.norm(Px_nd, axis=1, keepdims=True)
-        try:
-            af, co, atm = aero_state(np.concatenate([R, Rx_nd * sc.r]),
-                                     np.concatenate([V, Vx_nd * sc.v]),
-                                     np.concatenate([b, bx]), t_si, veh, self.aero, self.wind)
-        except ValueError:
-            return None
-        self._prefetched = (t_si, Rx_nd, Vx_nd, Px_nd,
-                            self._force_fields(af.A[n:], af.N[n:], af.one_n[n:], atm.p[n:]))
-        return (type(af)(*(x[:n] for x in af)), type(co)(*(x[:n] for x in co)),
-                type(atm)(*(x[:n] for x in atm)))
-
     def forces(self, t_nd, R_nd, V_nd, P_nd):
-        """(A, N 1_n, p_a) of :meth:`nodal` alone (atmosphere on), without the gradients and
-        gravity terms: the same operations on the same inputs, so bit-identical to those
-        fields of :meth:`nodal`, at about half its cost (the node-placement monitor of
-        :mod:`.grid`, sampled on every outer iterate, needs only these)."""
-        sc, veh = self.sc, self.vehicle
+        """(A, N 1_n, p_a) of :meth:`nodal` (atmosphere on) for the node-placement monitor
+        of :mod:`.grid`: those kept by the last :meth:`nodal` call if it had exactly these
+        points (``extra``), else the same compiled call on them alone (bit-identical)."""
         pre, self._prefetched = self._prefetched, None
-        t_si = float(t_nd[0] * sc.t)
+        t_si = float(t_nd[0] * self.sc.t)
         if (pre is not None and pre[0] == t_si and np.array_equal(pre[1], R_nd)
                 and np.array_equal(pre[2], V_nd) and np.array_equal(pre[3], P_nd)):
             return pre[4]      # evaluated with the nodes (nodal, ``extra``)
-        R = R_nd * sc.r
-        V = V_nd * sc.v
-        b = P_nd / np.linalg.norm(P_nd, axis=1, keepdims=True)
-        af, _, atm = aero_state(R, V, b, t_si, veh, self.aero, self.wind)
-        return self._force_fields(af.A, af.N, af.one_n, atm.p)
-
-    def _force_fields(self, A, N, one_n, p):
-        """(A, N 1_n, p_a) nondimensional from the SI axial and normal forces [N], the
-        normal direction and the ambient pressure [Pa] (:meth:`forces`' result)."""
-        W = self.sc.W
-        return A / W, (N / W)[:, None] * one_n, self.sc.pressure(p)
+        f = self._fields(t_si, R_nd, V_nd, P_nd, R_nd.shape[0])
+        return f[0], f[1], f[4]
 
     def _wind_jac(self, R, t_si, h=1.0):
         """dV_w/dR (n,3,3) by central differences of the wind model (J[n, i, j] = dVw_i/dR_j)."""
@@ -371,15 +472,17 @@ INTERVAL_KEYS = ("pV_l", "pV_r", "qV_l", "qV_r", "qR_l", "qR_r", "D_l", "D_r")
 
 
 def pack(d) -> np.ndarray:
-    return np.concatenate([np.ravel(d[k]) for k in KEYS])
+    """The collocation dictionary (arrays under KEYS) as one vector, in KEYS order."""
+    return np.concatenate([d[k].ravel() for k in KEYS])
 
 
 def unpack(x: np.ndarray, like) -> dict:
+    """:func:`pack` inverted: views of ``x`` shaped as the arrays of ``like``."""
     out, i = {}, 0
     for k in KEYS:
-        n = np.size(like[k])
-        out[k] = x[i:i + n].reshape(np.shape(like[k]))
-        i += n
+        v = like[k]
+        out[k] = x[i:i + v.size].reshape(v.shape)
+        i += v.size
     return out
 
 

@@ -86,26 +86,51 @@ def sample_monitor(terms, nv, seg, traj, coll=None):
     if pts is None:
         return None
     ts, Rs, Vs, Ps = pts
-    t, n, S1 = seg.t, seg.tau.size, SUBSTEPS + 1
-    s = _fractions_of(SUBSTEPS)
-    tau = seg.tau[:, None]
-    kind = np.repeat(seg.kind, S1)          # each interval with its own phase (A_e, limit)
-    ms = np.interp(ts, t, seg.m)
     A, N1n, pa = terms.forces(ts, Rs, Vs, Ps)     # = those fields of terms.nodal, cheaper
-    b = Ps / np.linalg.norm(Ps, axis=1, keepdims=True)
-    Ae = np.where(kind == PH_BOTH, nv.Ae1 + nv.Ae2, nv.Ae1)
-    axial = np.where(kind == PH_LIMIT, 0.0, (A + Ae * pa) / ms)
-    pV = (-axial[:, None] * b + N1n / ms[:, None]).reshape(n, S1, 3)
-    M = (np.linalg.norm(np.diff(pV, axis=1), axis=2) / (tau / SUBSTEPS)).ravel()
-    edges = np.append((t[:-1, None] + s[:, :-1] * tau).ravel(), t[-1])
-    if not np.all(np.isfinite(M)) or not np.any(M > 0.0) or np.any(np.diff(edges) <= 0.0):
-        return None
-    return edges, M
+    edges, M, ok = _monitor_values(seg.t, seg.tau, seg.m, seg.kind, ts, Ps, A, N1n, pa,
+                                   nv.Ae1, nv.Ae2, SUBSTEPS)
+    return (edges, M) if ok else None
 
 
-def _fractions_of(k: int) -> np.ndarray:
-    """The sample fractions s = j / k, j = 0..k, of :func:`_monitor_points`, (1, k+1)."""
-    return (np.arange(k + 1) / k)[None, :]
+@njit
+def _monitor_values(t, tau, m, kind, ts, Ps, A, N1n, pa, Ae1, Ae2, k):
+    """:func:`sample_monitor` from the forces at the k + 1 points per interval of
+    :func:`_monitor_points`: p_V = -(A + A_e p_a) 1_p / m + N 1_n / m (axial terms deleted on
+    the limit arc; each interval with its own phase, the mass interpolated linearly between
+    the nodes) and M = |p_V(s_j+1) - p_V(s_j)| / (tau / k) on the sub-cells; (edges, M,
+    whether usable: M finite, not all zero, edges increasing)."""
+    n = tau.size
+    S1 = k + 1
+    ms = np.interp(ts, t, m)
+    pV = np.empty((n * S1, 3))
+    for i in range(n):
+        Ae = Ae1 + Ae2 if kind[i] == PH_BOTH else Ae1
+        for jj in range(S1):
+            r = i * S1 + jj
+            pn = np.sqrt(Ps[r, 0] ** 2 + Ps[r, 1] ** 2 + Ps[r, 2] ** 2)
+            axial = 0.0 if kind[i] == PH_LIMIT else (A[r] + Ae * pa[r]) / ms[r]
+            for c in range(3):
+                pV[r, c] = -axial * (Ps[r, c] / pn) + N1n[r, c] / ms[r]
+    M = np.empty(n * k)
+    edges = np.empty(n * k + 1)
+    ok = True
+    anyp = False
+    for i in range(n):
+        h = tau[i] / k
+        for jj in range(k):
+            r = i * S1 + jj
+            d0 = pV[r + 1, 0] - pV[r, 0]
+            d1 = pV[r + 1, 1] - pV[r, 1]
+            d2 = pV[r + 1, 2] - pV[r, 2]
+            v = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / h
+            M[i * k + jj] = v
+            ok = ok and np.isfinite(v)
+            anyp = anyp or v > 0.0
+            edges[i * k + jj] = t[i] + (jj / k) * tau[i]
+    edges[n * k] = t[-1]
+    for i in range(n * k):
+        ok = ok and edges[i + 1] > edges[i]
+    return edges, M, ok and anyp
 
 
 def monitor_points(seg, traj, coll=None):

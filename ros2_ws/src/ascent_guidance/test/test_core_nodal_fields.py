@@ -1,0 +1,134 @@
+"""The compiled nodal models of the collocation terms (atmospheric._nodal_fields) and of the
+node-placement monitor (grid._monitor_values): gravity terms against the vehicle_sim gravity
+model and central differences of it (central field and J2), the input and range errors
+(naming the field, nothing made up), and the monitor against its plain numpy formula."""
+import dataclasses
+import os
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import test_core_fixtures as fx  # noqa: E402
+import test_core_prefetch as tp  # noqa: E402
+from vehicle_sim import gravity  # noqa: E402
+from vehicle_sim.atmosphere import AtmosphereError  # noqa: E402
+from vehicle_sim.dynamics import DynamicsError  # noqa: E402
+from ascent_guidance.core import grid  # noqa: E402
+from ascent_guidance.core.atmospheric import CollocationTerms  # noqa: E402
+from ascent_guidance.core.nondim import NondimVehicle, Scales  # noqa: E402
+from ascent_guidance.core.segments import PH_BOTH, PH_LIMIT  # noqa: E402
+
+
+def _points(sc, n=7):
+    veh = fx.vehicle()
+    rng = np.random.default_rng(3)
+    h = np.linspace(2e3, 8e4, n)
+    d = rng.normal(size=(n, 3))
+    R = (veh.r_e + h)[:, None] * d / np.linalg.norm(d, axis=1, keepdims=True)
+    V = rng.normal(size=(n, 3)) * 200.0 + np.array([300.0, 1200.0, 200.0])
+    P = V / np.linalg.norm(V, axis=1, keepdims=True) + 0.05 * rng.normal(size=(n, 3))
+    return R / sc.r, V / sc.v, 1.4 * P
+
+
+@pytest.mark.parametrize("j2", [0.0, 1.08263e-3])
+@pytest.mark.parametrize("atmosphere", [True, False])
+def test_gravity_terms_are_the_vehicle_sim_model_and_its_gradient(j2, atmosphere):
+    veh = dataclasses.replace(fx.vehicle(), j2=j2)
+    sc = Scales.from_vehicle(veh)
+    nv = NondimVehicle.from_vehicle(veh, sc)
+    terms = CollocationTerms(veh, sc, nv, atmosphere, "inverse-square", "none", 1e-4, 8, 10)
+    R, V, P = _points(sc)
+    na = terms.nodal(np.full(R.shape[0], 30.0 / sc.t), R, V, P)
+
+    def g_nd(Rn):        # g_c = g + omega^2 R of Eq. 4, nondimensional (omega = 1)
+        return gravity.acceleration(Rn * sc.r, veh) / sc.g + Rn
+
+    gc = g_nd(R)
+    assert np.all(np.abs(na.gc - gc) <= 1e-14 * np.abs(gc).max())
+    # (dg_c/dR)^T P by central differences of the model
+    h = 1e-6
+    GP = np.empty_like(P)
+    for j in range(3):
+        e = np.zeros(3)
+        e[j] = h
+        GP[:, j] = np.einsum("ij,ij->i", (g_nd(R + e) - g_nd(R - e)) / (2 * h), P)
+    assert np.all(np.abs(na.GP - GP) <= 1e-8 * np.abs(GP).max())
+    assert np.array_equal(na.one_r, (R * sc.r) / np.linalg.norm(R * sc.r, axis=1)[:, None])
+    if not atmosphere:
+        for name in ("A", "N1n", "gradV_A", "gradR_A", "pa", "dpa"):
+            assert not np.any(getattr(na, name)), name
+
+
+def _terms():
+    veh, sc, nv = fx.units()
+    return sc, CollocationTerms(veh, sc, nv, True, "inverse-square", "none", 1e-4, 8, 10)
+
+
+def test_a_point_below_the_us76_floor_names_the_altitude():
+    sc, terms = _terms()
+    R, V, P = _points(sc)
+    R[2] *= (fx.vehicle().r_e - 6000.0) / (np.linalg.norm(R[2]) * sc.r)
+    t = np.full(R.shape[0], 30.0 / sc.t)
+    with pytest.raises(AtmosphereError, match=r"altitude: -6000\.0.* m out of range \[-50.., inf\)"):
+        terms.nodal(t, R, V, P)
+    with pytest.raises(AtmosphereError, match="altitude"):
+        terms.forces(t, R, V, P)
+
+
+@pytest.mark.parametrize("field,bad", [("R", np.nan), ("V", np.inf), ("P", np.nan)])
+def test_non_finite_inputs_are_an_error(field, bad):
+    sc, terms = _terms()
+    pts = dict(zip("RVP", _points(sc)))
+    pts[field][1, 0] = bad
+    with pytest.raises(DynamicsError, match="expected finite"):
+        terms.nodal(np.zeros(7), pts["R"], pts["V"], pts["P"])
+
+
+def test_a_zero_costate_has_no_body_axis():
+    sc, terms = _terms()
+    R, V, P = _points(sc)
+    P[4] = 0.0
+    with pytest.raises(DynamicsError, match="body_axis"):
+        terms.nodal(np.zeros(7), R, V, P)
+
+
+def test_extra_points_below_the_floor_are_not_prefetched():
+    """The nodes are evaluated; the monitor's points meet the error in their own call."""
+    sc, terms = _terms()
+    R, V, P = _points(sc)
+    Rx, Vx, Px = (a.copy() for a in _points(sc, 4))
+    Rx[1] *= (fx.vehicle().r_e - 6000.0) / (np.linalg.norm(Rx[1]) * sc.r)
+    t = np.zeros(7)
+    plain = terms.nodal(t, R, V, P)
+    shared = terms.nodal(t, R, V, P, extra=(np.zeros(4), Rx, Vx, Px))
+    assert terms._prefetched is None
+    for name, a in vars(plain).items():
+        assert np.array_equal(a, getattr(shared, name)), name
+    with pytest.raises(AtmosphereError):
+        terms.forces(np.zeros(4), Rx, Vx, Px)
+
+
+@pytest.mark.parametrize("wind", ["none", "shear"])
+def test_monitor_is_its_plain_formula(wind):
+    """sample_monitor's compiled tail against the numpy formula of p_V and M it replaced."""
+    terms, seg, tr, coll = tp._trajectory(wind)
+    veh, sc, nv = fx.units()
+    edges, M = grid.sample_monitor(terms, nv, seg, tr, coll)
+    ts, Rs, Vs, Ps = grid.monitor_points(seg, tr, coll)
+    A, N1n, pa = terms.forces(ts, Rs, Vs, Ps)
+    k = grid.SUBSTEPS
+    n = seg.tau.size
+    kind = np.repeat(seg.kind, k + 1)
+    ms = np.interp(ts, seg.t, seg.m)
+    Ae = np.where(kind == PH_BOTH, nv.Ae1 + nv.Ae2, nv.Ae1)
+    axial = np.where(kind == PH_LIMIT, 0.0, (A + Ae * pa) / ms)
+    b = Ps / np.linalg.norm(Ps, axis=1, keepdims=True)
+    pV = (-axial[:, None] * b + N1n / ms[:, None]).reshape(n, k + 1, 3)
+    M_ref = (np.linalg.norm(np.diff(pV, axis=1), axis=2) / (seg.tau[:, None] / k)).ravel()
+    s = np.arange(k) / k
+    edges_ref = np.append((seg.t[:-1, None] + s[None, :] * seg.tau[:, None]).ravel(), seg.t[-1])
+    assert np.array_equal(edges, edges_ref)
+    assert np.all(np.abs(M - M_ref) <= 1e-13 * M_ref.max())
+    assert np.all(M >= 0.0) and M.max() > 0.0
