@@ -11,9 +11,10 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import test_core_fixtures as fx  # noqa: E402
+import test_core_monitor_forces as mf  # noqa: E402
 import test_core_prefetch as tp  # noqa: E402
 from vehicle_sim import gravity  # noqa: E402
-from vehicle_sim.atmosphere import AtmosphereError  # noqa: E402
+from vehicle_sim.atmosphere import H_FLOOR, AtmosphereError  # noqa: E402
 from vehicle_sim.dynamics import DynamicsError  # noqa: E402
 from ascent_guidance.core import grid  # noqa: E402
 from ascent_guidance.core.atmospheric import CollocationTerms  # noqa: E402
@@ -22,14 +23,8 @@ from ascent_guidance.core.segments import PH_BOTH, PH_LIMIT  # noqa: E402
 
 
 def _points(sc, n=7):
-    veh = fx.vehicle()
-    rng = np.random.default_rng(3)
-    h = np.linspace(2e3, 8e4, n)
-    d = rng.normal(size=(n, 3))
-    R = (veh.r_e + h)[:, None] * d / np.linalg.norm(d, axis=1, keepdims=True)
-    V = rng.normal(size=(n, 3)) * 200.0 + np.array([300.0, 1200.0, 200.0])
-    P = V / np.linalg.norm(V, axis=1, keepdims=True) + 0.05 * rng.normal(size=(n, 3))
-    return R / sc.r, V / sc.v, 1.4 * P
+    """Points from 1 km to 90 km (those of test_core_monitor_forces)."""
+    return mf._states(sc, n)
 
 
 @pytest.mark.parametrize("j2", [0.0, 1.08263e-3])
@@ -71,7 +66,8 @@ def test_a_point_below_the_us76_floor_names_the_altitude():
     R, V, P = _points(sc)
     R[2] *= (fx.vehicle().r_e - 6000.0) / (np.linalg.norm(R[2]) * sc.r)
     t = np.full(R.shape[0], 30.0 / sc.t)
-    with pytest.raises(AtmosphereError, match=r"altitude: -6000\.0.* m out of range \[-50.., inf\)"):
+    floor = rf"out of range \[{H_FLOOR:g}, inf\)"
+    with pytest.raises(AtmosphereError, match=r"altitude: -(5999\.99|6000\.00)\d* m " + floor):
         terms.nodal(t, R, V, P)
     with pytest.raises(AtmosphereError, match="altitude"):
         terms.forces(t, R, V, P)

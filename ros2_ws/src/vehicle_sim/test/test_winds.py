@@ -88,3 +88,39 @@ def test_bad_parameters(kwargs, needle):
     with pytest.raises(WindError) as exc:
         make_wind(**kwargs)
     assert needle in str(exc.value)
+
+
+def test_ksc_profile_is_the_scipy_pchip_with_its_slope():
+    """speed_point (compiled Horner on the PCHIP rows) against scipy's own evaluation."""
+    from scipy.interpolate import PchipInterpolator
+    pc = PchipInterpolator(np.array(_KSC_KM) * 1000.0, np.array(_KSC_MS))
+    w = make_wind("ksc", 1.7, vehicle=VEH)
+    h = np.linspace(1.0, 49999.0, 997)
+    np.testing.assert_allclose(w.speed(h), 1.7 * pc(h), rtol=1e-13, atol=1e-12)
+    np.testing.assert_allclose(w.dspeed_dh(h), 1.7 * pc.derivative()(h), rtol=1e-12, atol=1e-15)
+    assert w.speed_scalar(-100.0) == w.speed_scalar(0.0)           # held below the profile
+    assert w.speed_scalar(6e4) == (0.0, 0.0)                      # and above (0 m/s at 50 km)
+
+
+@pytest.mark.parametrize("kind", ["ksc", "shear"])
+def test_position_jacobian(kind):
+    """WindModel.jacobian: along 1_R the wind changes by d speed / dh only (the local east
+    and north do not turn), and all of it as a Richardson extrapolation of wider differences
+    (1 m central differences: truncation ~ (1 m / 2.5 km)^2 u^2 of the jet, < 1e-5)."""
+    w = make_wind(kind, direction_deg=250.0, vehicle=VEH)
+    Rs = np.array([_R(h, lon) for h, lon in ((3000.0, 0.0), (11000.0, 0.4), (14500.0, 2.0))])
+    J = w.jacobian(Rs)
+    for R, Ji in zip(Rs, J):
+        up = R / np.linalg.norm(R)
+        h = np.linalg.norm(R) - VEH.r_e
+        s, ds = w.speed_scalar(h)
+        np.testing.assert_allclose(Ji @ up, ds * w.velocity(R) / s, rtol=1e-5,
+                                   atol=1e-9 * abs(ds))
+        def cd(d):
+            return np.column_stack([(w.velocity(R + d * e) - w.velocity(R - d * e)) / (2 * d)
+                                    for e in np.eye(3)])
+        ref = (4.0 * cd(4.0) - cd(8.0)) / 3.0          # Richardson: O(d^4)
+        np.testing.assert_allclose(Ji, ref, rtol=0.0, atol=1e-5 * abs(ds) + 1e-11)
+    assert not make_wind("none", vehicle=VEH).jacobian(Rs).any()
+    with pytest.raises(WindError, match="R: expected finite"):
+        w.jacobian(np.array([[np.nan, 0.0, 0.0]]))

@@ -33,7 +33,7 @@ V_r = V - omega_e x R - V_w(R):
   dA/dR = omega_e x dA/dV_r - (dV_w/dR)^T dA/dV_r
           + S [rho'(h) |V_r|^2 C_A / 2 + q (C_A,h - C_A,M M a'(h)/a)] 1_R.
 The wind's position Jacobian dV_w/dR is taken by central differences of the wind model
-(the profile has no analytic gradient API); everything else is analytic.
+(``WindModel.jacobian``, compiled with the profile); everything else is analytic.
 The homotopy of Eq. 42 filters every collocation quantity with the same gain x.
 """
 from __future__ import annotations
@@ -52,7 +52,7 @@ from vehicle_sim.jit import njit
 from .grid import monitor_points
 from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
 from .slopes import MODEL, RL10Exit, blend_point
-from .segments import PH_BOTH, PH_LIMIT
+from .segments import PH_LIMIT, phase_drag
 
 
 @njit
@@ -267,7 +267,7 @@ class CollocationTerms:
             R = R_nd * sc.r
             Vw = np.array(np.broadcast_to(self.wind.velocity(R, t_si), R.shape), dtype=float)
             if not self.wind.calm:
-                Jw = self._wind_jac(R, t_si)
+                Jw = self.wind.jacobian(R, t_si)
         grav, gc, GP = 0, _EMPTY3, _EMPTY3
         if self.gravity == "inverse-square":
             grav = 1
@@ -311,15 +311,6 @@ class CollocationTerms:
             return pre[4]      # evaluated with the nodes (nodal, ``extra``)
         f = self._fields(t_si, R_nd, V_nd, P_nd, R_nd.shape[0])
         return f[0], f[1], f[4]
-
-    def _wind_jac(self, R, t_si, h=1.0):
-        """dV_w/dR (n,3,3) by central differences of the wind model (J[n, i, j] = dVw_i/dR_j)."""
-        J = np.empty((R.shape[0], 3, 3))
-        for j in range(3):
-            e = np.zeros(3)
-            e[j] = h
-            J[:, :, j] = (self.wind.velocity(R + e, t_si) - self.wind.velocity(R - e, t_si)) / (2 * h)
-        return J
 
     def _grav_grad_P(self, R_nd, P_nd):
         """(dg_c/dR)^T P, nondimensional: inverse square analytic, J2 by central differences."""
@@ -453,12 +444,9 @@ def _phase_terms(idx, kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, A
     D = np.empty(n)
     for r in range(n):
         i = idx[r]
-        lim = kind[r] == PH_LIMIT
-        Ae = Ae1 + Ae2 if kind[r] == PH_BOTH else Ae1
         pn = np.sqrt(P[i, 0] ** 2 + P[i, 1] ** 2 + P[i, 2] ** 2)
-        D[r] = A[i] + Ae * pa[i]
-        kap = lam[i] / c1 if lim else pn / m[r]
-        axial = 0.0 if lim else D[r] / m[r]
+        D[r], axial, Ae = phase_drag(kind[r], A[i], pa[i], m[r], Ae1, Ae2)
+        kap = lam[i] / c1 if kind[r] == PH_LIMIT else pn / m[r]
         for c in range(3):
             pV[r, c] = -axial * (P[i, c] / pn) + N1n[i, c] / m[r] + gc[i, c]
             qV[r, c] = kap * gV[i, c]

@@ -66,7 +66,7 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
-from .segments import PH_BOTH, PH_LIMIT
+from .segments import phase_drag
 from .vacuum import _forcing_point
 
 SUBSTEPS = 8          # monitor samples per interval of the solution
@@ -104,11 +104,10 @@ def _monitor_values(t, tau, m, kind, ts, Ps, A, N1n, pa, Ae1, Ae2, k):
     ms = np.interp(ts, t, m)
     pV = np.empty((n * S1, 3))
     for i in range(n):
-        Ae = Ae1 + Ae2 if kind[i] == PH_BOTH else Ae1
         for jj in range(S1):
             r = i * S1 + jj
             pn = np.sqrt(Ps[r, 0] ** 2 + Ps[r, 1] ** 2 + Ps[r, 2] ** 2)
-            axial = 0.0 if kind[i] == PH_LIMIT else (A[r] + Ae * pa[r]) / ms[r]
+            axial = phase_drag(kind[i], A[r], pa[r], ms[r], Ae1, Ae2)[1]
             for c in range(3):
                 pV[r, c] = -axial * (Ps[r, c] / pn) + N1n[r, c] / ms[r]
     M = np.empty(n * k)

@@ -5,8 +5,8 @@ flight, node or test process pays the first-call compilation (about 30 s of CPU)
 Compiles by use, with the argument types the flights and nodes use: the launch solve of the
 vacuum and of the atmospheric problem, calm and with a wind (the guidance default is calm),
 each followed by a warm re-solve and the primer / costates of the solution at one and at
-several times; the float paths of the truth model's atmosphere and
-aerodynamics; the vectorised model calls. The cache is that of :mod:`vehicle_sim.jit` (one
+several times; the float paths of the truth model's atmosphere, aerodynamics and winds;
+the vectorised model calls. The cache is that of :mod:`vehicle_sim.jit` (one
 directory per version of the kernel sources); a file ``COMPLETE`` in it marks a finished
 warm-up, so a second run only checks it.
 """
@@ -40,6 +40,13 @@ def compile_kernels() -> float:
     aero.coefficients_scalar(0.01, 1.5, 1000.0)
     aero.coefficients([0.01, 0.02], [1.5, 2.5], [1000.0, 2000.0])
     aero_forces(R0, V0, R0, 0.0, veh)
+    from vehicle_sim.winds import make_wind
+    for kind in ("ksc", "shear"):          # the truth's float path and the vectorised ones
+        w = make_wind(kind, vehicle=veh)
+        w.velocity_scalar(*(float(c) for c in R0), 0.0)
+        w.speed_scalar(1000.0)
+        w.velocity(R0[None, :])
+        w.jacobian(R0[None, :])
     for atm, wind in ((False, "none"), (True, "none"), (True, "ksc")):
         env = Environment(atmosphere=atm, gravity="inverse-square", wind=wind)
         p = GuidanceProblem(veh, 0.0, R0, V0, m0, True, env, 12)

@@ -25,6 +25,16 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 PH_BOTH, PH_SSME, PH_LIMIT = 1, 2, 3
+
+
+@njit
+def phase_drag(kind, A, pa, m, Ae1, Ae2):
+    """(D = A + A_e p_a, the axial acceleration D / m of p_V, A_e) in thrust phase ``kind``:
+    A_e = A_e1 + A_e2 before RL10 cutoff, A_e1 after; on the acceleration limit the axial
+    force moves into the throttle, so the axial term is 0 there (Eqs. 4, 20, 39)."""
+    Ae = Ae1 + Ae2 if kind == PH_BOTH else Ae1
+    D = A + Ae * pa
+    return D, (0.0 if kind == PH_LIMIT else D / m), Ae
 _FRACTIONS: dict = {}      # n -> arange(n + 1) / n (node fractions of an equal split)
 
 
