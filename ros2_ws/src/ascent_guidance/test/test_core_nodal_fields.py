@@ -56,9 +56,9 @@ def test_gravity_terms_are_the_vehicle_sim_model_and_its_gradient(j2, atmosphere
             assert not np.any(getattr(na, name)), name
 
 
-def _terms():
+def _terms(wind="none"):
     veh, sc, nv = fx.units()
-    return sc, CollocationTerms(veh, sc, nv, True, "inverse-square", "none", 1e-4, 8, 10)
+    return sc, CollocationTerms(veh, sc, nv, True, "inverse-square", wind, 1e-4, 8, 10)
 
 
 def test_a_point_below_the_us76_floor_names_the_altitude():
@@ -73,13 +73,23 @@ def test_a_point_below_the_us76_floor_names_the_altitude():
         terms.forces(t, R, V, P)
 
 
+@pytest.mark.parametrize("wind", ["none", "shear"])
 @pytest.mark.parametrize("field,bad", [("R", np.nan), ("V", np.inf), ("P", np.nan)])
-def test_non_finite_inputs_are_an_error(field, bad):
-    sc, terms = _terms()
+def test_non_finite_inputs_are_an_error_naming_the_field(field, bad, wind):
+    sc, terms = _terms(wind)
     pts = dict(zip("RVP", _points(sc)))
     pts[field][1, 0] = bad
-    with pytest.raises(DynamicsError, match="expected finite"):
+    with pytest.raises(ValueError, match=f"^{field}: expected finite"):
         terms.nodal(np.zeros(7), pts["R"], pts["V"], pts["P"])
+
+
+def test_the_earth_centre_is_an_error_without_atmosphere_too():
+    veh, sc, nv = fx.units()
+    terms = CollocationTerms(veh, sc, nv, False, "inverse-square", "none", 1e-4, 8, 10)
+    R, V, P = _points(sc)
+    R[3] = 0.0
+    with pytest.raises(DynamicsError, match="^R: .*Earth's centre"):
+        terms.nodal(np.zeros(7), R, V, P)
 
 
 def test_a_zero_costate_has_no_body_axis():
@@ -90,19 +100,27 @@ def test_a_zero_costate_has_no_body_axis():
         terms.nodal(np.zeros(7), R, V, P)
 
 
-def test_extra_points_below_the_floor_are_not_prefetched():
-    """The nodes are evaluated; the monitor's points meet the error in their own call."""
-    sc, terms = _terms()
+@pytest.mark.parametrize("wind", ["none", "shear"])
+@pytest.mark.parametrize("bad", ["below floor", "NaN position", "zero costate"])
+def test_extra_points_the_models_reject_are_not_prefetched(bad, wind):
+    """The nodes are evaluated (the same numbers as alone); the monitor's points meet the
+    error in their own call (the monitor then falls back to equal intervals)."""
+    sc, terms = _terms(wind)
     R, V, P = _points(sc)
     Rx, Vx, Px = (a.copy() for a in _points(sc, 4))
-    Rx[1] *= (fx.vehicle().r_e - 6000.0) / (np.linalg.norm(Rx[1]) * sc.r)
+    if bad == "below floor":
+        Rx[1] *= (fx.vehicle().r_e - 6000.0) / (np.linalg.norm(Rx[1]) * sc.r)
+    elif bad == "NaN position":
+        Rx[1, 0] = np.nan
+    else:
+        Px[1] = 0.0
     t = np.zeros(7)
     plain = terms.nodal(t, R, V, P)
     shared = terms.nodal(t, R, V, P, extra=(np.zeros(4), Rx, Vx, Px))
     assert terms._prefetched is None
     for name, a in vars(plain).items():
         assert np.array_equal(a, getattr(shared, name)), name
-    with pytest.raises(AtmosphereError):
+    with pytest.raises(ValueError):
         terms.forces(np.zeros(4), Rx, Vx, Px)
 
 
@@ -126,5 +144,52 @@ def test_monitor_is_its_plain_formula(wind):
     s = np.arange(k) / k
     edges_ref = np.append((seg.t[:-1, None] + s[None, :] * seg.tau[:, None]).ravel(), seg.t[-1])
     assert np.array_equal(edges, edges_ref)
-    assert np.all(np.abs(M - M_ref) <= 1e-13 * M_ref.max())
+    assert np.array_equal(M, M_ref)
     assert np.all(M >= 0.0) and M.max() > 0.0
+
+
+def _reference_nodal(terms, t_nd, R_nd, V_nd, P_nd):
+    """The nodal fields assembled from the public vehicle_sim entry points (aero_state,
+    the blended US76 slopes, WindModel.velocity and its 1 m central differences, gravity
+    .acceleration), as the collocation terms computed them before the compiled loop."""
+    from vehicle_sim.dynamics import aero_state
+    from ascent_guidance.core.atmospheric import _drag_gradients, continuous_slopes
+    veh, sc = terms.vehicle, terms.sc
+    R, V = R_nd * sc.r, V_nd * sc.v
+    r = np.linalg.norm(R, axis=1)
+    one_r = R / r[:, None]
+    t_si = float(t_nd[0] * sc.t)
+    b = P_nd / np.linalg.norm(P_nd, axis=1, keepdims=True)
+    af, co, atm = aero_state(R, V, b, t_si, veh, terms.aero, terms.wind)
+    drho, dp, da = continuous_slopes(r - veh.r_e, atm)
+    g_u, g_R = _drag_gradients(af.V_r, b, one_r, af.alpha, af.q, af.mach, co.CA, co.dCA_dM,
+                               co.dCA_dalpha, co.dCA_dh, atm.rho, atm.a, drho, da,
+                               veh.omega_vec, veh.S)
+    J = np.empty((R.shape[0], 3, 3))
+    for j in range(3):
+        e = np.zeros(3)
+        e[j] = 1.0
+        J[:, :, j] = (terms.wind.velocity(R + e) - terms.wind.velocity(R - e)) / 2.0
+    g_R = g_R - np.einsum("nij,ni->nj", J, g_u)
+    W = sc.W
+    gc = (gravity.acceleration(R, veh) + veh.mu / veh.r_e ** 3 * R) / sc.g
+    return {"A": af.A / W, "N1n": (af.N / W)[:, None] * af.one_n, "gradV_A": g_u * sc.v / W,
+            "gradR_A": g_R * sc.r / W, "pa": sc.pressure(atm.p),
+            "dpa": sc.pressure(dp) * sc.r, "gc": gc, "one_r": one_r}
+
+
+def test_nodal_fields_are_the_vehicle_sim_assembly_near_every_us76_boundary():
+    """All fields at points 50 m below, 30 m above and on every US76 boundary with a
+    lapse-rate change (where the slopes are blended), KSC wind: equal to the assembly from
+    the public entry points (to the rounding of a few operations)."""
+    from ascent_guidance.core.slopes import _KINKS
+    veh, sc, nv = fx.units()
+    terms = CollocationTerms(veh, sc, nv, True, "inverse-square", "ksc", 1e-4, 8, 10)
+    h = np.concatenate([_KINKS - 50.0, _KINKS + 30.0, _KINKS])
+    R, V, P = _points(sc, h.size)
+    R = R / np.linalg.norm(R, axis=1)[:, None] * ((veh.r_e + h) / sc.r)[:, None]
+    t = np.full(h.size, 30.0 / sc.t)
+    na = terms.nodal(t, R, V, P)
+    for name, ref in _reference_nodal(terms, t, R, V, P).items():
+        got = getattr(na, name)
+        assert np.all(np.abs(got - ref) <= 1e-14 * np.abs(ref).max()), name

@@ -124,3 +124,14 @@ def test_position_jacobian(kind):
     assert not make_wind("none", vehicle=VEH).jacobian(Rs).any()
     with pytest.raises(WindError, match="R: expected finite"):
         w.jacobian(np.array([[np.nan, 0.0, 0.0]]))
+
+
+def test_nan_altitude_and_bad_jacobian_step():
+    """A NaN altitude gives NaN (no table row is read); the Jacobian's step is checked."""
+    for kind in ("ksc", "shear"):
+        s, ds = make_wind(kind, vehicle=VEH).speed_scalar(float("nan"))
+        assert math.isnan(s) and math.isnan(ds)
+    w = make_wind("ksc", vehicle=VEH)
+    for h in (0.0, -1.0, float("nan"), True):
+        with pytest.raises(WindError, match=r"h: .* out of range \(0, 1e6\) m"):
+            w.jacobian(_R(1000.0)[None, :], h=h)

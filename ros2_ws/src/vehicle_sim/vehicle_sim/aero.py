@@ -247,7 +247,7 @@ class AeroModel:
 
     def tables(self) -> tuple:
         """The arguments of :func:`aero_point` after (alpha, mach, h), and the C_N and C_A
-        scale factors (1, 1): the model for compiled loops (``dynamics.aero_state``)."""
+        scale factors (1, 1): the model for compiled loops (``dynamics._aero_many``)."""
         return self._breaks, self._flat, self.h_min, self.h_max, 1.0, 1.0
 
     def cn_ca_scalar(self, alpha: float, mach: float, h: float) -> tuple[float, float]:

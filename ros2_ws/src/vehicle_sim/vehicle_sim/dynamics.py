@@ -25,7 +25,8 @@ The thrust dispersion factor of the case multiplies T1_vac and T2_vac (and the m
 scale C_A / C_N (:class:`~vehicle_sim.aero.ScaledAero`), ``density_scale`` multiplies rho in q.
 The force assembly (V_r, q, M, alpha, A, N, 1_n) is written once, :func:`eq45_air` and
 :func:`eq45_forces`, run on floats by ``Dynamics.rhs`` and compiled over arrays by
-``aero_state`` / ``aero_forces`` (vectorised, for the guidance core; nominal model).
+``aero_state`` / ``aero_forces`` (vectorised; the loop ``_aero_many`` is also called by
+the guidance core's compiled nodal models).
 """
 from __future__ import annotations
 

@@ -99,7 +99,7 @@ class WindModel:
         ``t`` is accepted for the interface; the profile is steady."""
         if self.calm:
             return 0.0, 0.0, 0.0
-        return velocity_point(x, y, z, *self.args)
+        return velocity_point(float(x), float(y), float(z), *self.args)
 
     def velocity(self, R, t: float = 0.0) -> np.ndarray:
         """Wind velocity V_w [m/s] in the launch inertial frame at R, shape (3,) or (n, 3)."""
@@ -112,6 +112,8 @@ class WindModel:
         """dV_w/dR at the positions R (n, 3) by central differences of :meth:`velocity` with
         step ``h`` [m] in each coordinate: (n, 3, 3), J[n, i, j] = dV_w,i / dR_j [1/s]."""
         R = _positions(R).reshape(-1, 3)
+        if isinstance(h, bool) or not isinstance(h, (int, float)) or not 0.0 < h < 1e6:
+            raise WindError(f"h: {h!r} out of range (0, 1e6) m")
         return _velocity_jacobian(np.ascontiguousarray(R), float(h), *self.args)
 
 
@@ -128,6 +130,8 @@ def speed_point(h, code, scale, breaks, rows):
     PCHIP rows (c3, c2, c1, c0) on ``breaks`` of the KSC profile (held at its ends)."""
     if code == _CALM:
         return 0.0, 0.0
+    if not h == h:             # NaN: no table row (the jet gives NaN by itself)
+        return math.nan, math.nan
     if code == _SHEAR:
         u = (h - H_JET) / W_JET
         s = scale * V_JET * math.exp(-u * u)

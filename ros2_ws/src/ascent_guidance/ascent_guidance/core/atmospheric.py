@@ -9,7 +9,8 @@ vehicle_sim (never re-implemented): US76 atmosphere (rho, p, a and d/dh), the Eq
 coefficients with partials, the wind profile, the force assembly of Eqs. 43-45 and the
 gravity model; at the nodes they run as their compiled point evaluations in one loop
 (:func:`_nodal_fields`: ``dynamics._aero_many``, the loop of ``aero_state``, and
-``gravity.central_point``), the J2 term and the wind profile as their Python models.
+``gravity.central_point``), the wind velocity and its Jacobian by the compiled wind model
+before it, the J2 term by the Python gravity model.
 
 With 1_b = 1_p (Eq. 17), P.N 1_n = 0 identically (1_n is normal to 1_b), so
 
@@ -92,9 +93,9 @@ _NO_AERO = (np.zeros(2), np.zeros((1, 2)), 0.0, 1.0, 1.0, 1.0)
 
 
 @njit
-def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, r_s, v_s, W_s,
-                  g_s, mu, om, r_e, S, kinks, blend, lefts, widths, coef, ceil, breaks, flat,
-                  h_min, h_max, cn_scale, ca_scale):
+def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, n_grad, r_s,
+                  v_s, W_s, g_s, mu, om, r_e, S, kinks, blend, lefts, widths, coef, ceil, breaks,
+                  flat, h_min, h_max, cn_scale, ca_scale):
     """The nodal quantities of :meth:`CollocationTerms.nodal` (nondimensional; module
     docstring) at the points (rows), in one compiled loop:
 
@@ -104,11 +105,14 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, r_
     point, as ``aero_state``), the slopes blended near the US76 boundaries
     (:func:`.slopes.blend_point`), the drag gradients of :func:`_drag_gradients`.
     ``Vw`` the wind velocity at the points [m/s] (no rows: calm), ``Jw`` its position
-    Jacobian (no rows: none); ``grav`` 0 no gravity compensation ('linear'), 1 inverse
-    square, 2 the given ``gc_in``, ``GP_in`` (J2); ``atmos`` False: gravity terms only.
-    status: 0 ok; 1 a non-finite input; 2 a zero costate (no body axis); 3 a point below
-    the US76 floor among the first ``n_req`` (bad = its altitude [m]); 4 such a point after
-    them (the fields of those points are then not usable)."""
+    Jacobian at the first rows (no rows: none); ``grav`` 0 no gravity compensation
+    ('linear'), 1 inverse square, 2 the given ``gc_in``, ``GP_in`` (J2); ``atmos`` False:
+    gravity terms only. Only the first ``n_grad`` rows get the gravity terms (the others,
+    the monitor's points, need the forces alone: zeros there).
+    status: 0 ok; 1 a non-finite input or R = 0 (bad = 0, 1, 2 for R, V, P); 2 a zero
+    costate (no body axis); 3 a point below the US76 floor (bad = its altitude [m]); each
+    among the first ``n_req`` rows; 4 one of these after them (those rows' fields are then
+    not usable, the others are)."""
     n = R_nd.shape[0]
     A = np.zeros(n)
     N1n = np.zeros((n, 3))
@@ -121,13 +125,23 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, r_
     one_r = np.empty((n, 3))
     R = R_nd * r_s
     V = V_nd * v_s
-    if not (np.all(np.isfinite(R)) and np.all(np.isfinite(V)) and np.all(np.isfinite(P_nd))):
-        return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 1, 0.0
+    status = 0
+    for i in range(n):
+        for f, X in enumerate((R, V, P_nd)):
+            ok = np.isfinite(X[i, 0]) and np.isfinite(X[i, 1]) and np.isfinite(X[i, 2])
+            if f == 0:
+                ok = ok and R[i, 0] ** 2 + R[i, 1] ** 2 + R[i, 2] ** 2 > 0.0
+            if not ok:
+                if i < n_req:
+                    return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 1, float(f)
+                status = 4
     w2 = mu / r_e ** 3
     for i in range(n):
         r = np.sqrt(R[i, 0] * R[i, 0] + R[i, 1] * R[i, 1] + R[i, 2] * R[i, 2])
         for c in range(3):
             one_r[i, c] = R[i, c] / r
+        if i >= n_grad:
+            continue
         if grav == 1:
             # the vehicle_sim gravity model (inverse square, no J2) + omega^2 R (Eq. 4)
             g = central_point(R[i, 0], R[i, 1], R[i, 2], mu)
@@ -146,13 +160,18 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, r_
                 gc[i, c] = gc_in[i, c]
                 GP[i, c] = GP_in[i, c]
     if not atmos:
-        return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 0, 0.0
+        return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, status, 0.0
     b = np.empty((n, 3))
     bu = np.empty((n, 3))
     for i in range(n):
         pn = np.sqrt(P_nd[i, 0] ** 2 + P_nd[i, 1] ** 2 + P_nd[i, 2] ** 2)
         if not pn > 0.0:
-            return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 2, 0.0
+            if i < n_req:
+                return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 2, 0.0
+            status = 4
+            b[i, 0] = bu[i, 0] = 1.0
+            b[i, 1] = b[i, 2] = bu[i, 1] = bu[i, 2] = 0.0
+            continue
         for c in range(3):
             b[i, c] = P_nd[i, c] / pn
         bn = np.sqrt(b[i, 0] ** 2 + b[i, 1] ** 2 + b[i, 2] ** 2)   # as aero_state
@@ -161,7 +180,6 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, r_
     wind = Vw if Vw.shape[0] else np.zeros((n, 3))
     out = _aero_many(R, V, bu, wind, om, r_e, S, lefts, widths, coef, ceil, breaks, flat,
                      h_min, h_max, cn_scale, ca_scale)
-    status, bad = 0, 0.0
     for i in range(n):
         if not out[0, i] >= H_FLOOR:
             if i < n_req:
@@ -180,7 +198,7 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, r_
     g_u, g_R = _drag_gradients(Vr, b, one_r, out[19], out[21], out[20], out[8], out[12],
                                out[11], out[13], out[1], out[3], drho, da, om, S)
     if Jw.shape[0]:
-        for i in range(n):
+        for i in range(Jw.shape[0]):
             for j in range(3):
                 s = 0.0
                 for k in range(3):
@@ -196,7 +214,7 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, r_
             N1n[i, c] = Nw * out[16 + c, i]
             gV[i, c] = g_u[i, c] * v_s / W_s
             gR[i, c] = g_R[i, c] * r_s / W_s
-    return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, status, bad
+    return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, status, 0.0
 
 
 class NodalAtmos:
@@ -227,7 +245,9 @@ class CollocationTerms:
         self._monitor_pts = None     # (seg, traj, coll, points) of monitor_points
         # the RL10 exit-pressure term of the jump (PAPER_NOTES 1)
         self.p_rl10 = RL10Exit(vehicle.Ae2 / sc.W, sc.r) if atmosphere else None
-        self._omega = np.array(vehicle.omega_vec, dtype=float)
+        # (mu, omega_e vector, r_e, S) for the compiled nodal models
+        self._model = (float(vehicle.mu), np.array(vehicle.omega_vec, dtype=float),
+                       float(vehicle.r_e), float(vehicle.S))
 
     # --- nodal values ---------------------------------------------------------------------
     def nodal(self, t_nd, R_nd, V_nd, P_nd, extra=None) -> NodalAtmos:
@@ -237,7 +257,8 @@ class CollocationTerms:
         :func:`.grid.monitor_points`) evaluated in the same compiled call (the models are
         elementwise, so the numbers are those of separate calls) whose :meth:`forces` are
         kept for the next :meth:`forces` call on exactly those points (unless a model
-        rejects one of them: then the monitor meets the same error in its own call)."""
+        rejects one of them: then the nodes are evaluated alone and the monitor meets the
+        error in its own call)."""
         self._prefetched = None
         n = R_nd.shape[0]
         t_si = float(t_nd[0] * self.sc.t)
@@ -246,7 +267,13 @@ class CollocationTerms:
         pts = (R_nd, V_nd, P_nd)
         if with_extra:
             pts = [np.concatenate([a, b]) for a, b in zip(pts, extra[1:])]
-        f = self._fields(t_si, *pts, n)
+        try:
+            f = self._fields(t_si, *pts, n, n)
+        except ValueError:
+            if not with_extra:
+                raise
+            with_extra = False      # a model rejected an extra point (wind, J2 models)
+            f = self._fields(t_si, R_nd, V_nd, P_nd, n, n)
         if with_extra:
             if f[-1]:
                 self._prefetched = (t_si, extra[1], extra[2], extra[3],
@@ -254,41 +281,42 @@ class CollocationTerms:
             f = tuple(x[:n] for x in f[:9])
         return NodalAtmos(*f[:9])
 
-    def _fields(self, t_si, R_nd, V_nd, P_nd, n_req):
+    def _fields(self, t_si, R_nd, V_nd, P_nd, n_req, n_grad):
         """The compiled nodal models (:func:`_nodal_fields`) at the points: (A, N 1_n,
         dA/dV, dA/dR, p_a, dp_a/dh, g_c, (dg_c/dR)^T P, 1_R, whether the points after the
         first ``n_req`` are inside the models' ranges too); raises a ValueError naming the
-        field when one of the first ``n_req`` is not."""
+        field when one of the first ``n_req`` is not. The wind Jacobian and the gravity
+        terms only for the first ``n_grad`` points (zeros for the others)."""
         sc, veh = self.sc, self.vehicle
         R_nd, V_nd, P_nd = (np.ascontiguousarray(a, dtype=float) for a in (R_nd, V_nd, P_nd))
-        n = R_nd.shape[0]
         Vw, Jw = _EMPTY3, _EMPTY33
         if self.wind is not None:
             R = R_nd * sc.r
             Vw = np.array(np.broadcast_to(self.wind.velocity(R, t_si), R.shape), dtype=float)
-            if not self.wind.calm:
-                Jw = self.wind.jacobian(R, t_si)
+            if not self.wind.calm and n_grad:
+                Jw = self.wind.jacobian(R[:n_grad], t_si)
         grav, gc, GP = 0, _EMPTY3, _EMPTY3
         if self.gravity == "inverse-square":
             grav = 1
-            if veh.j2:     # the J2 term by the vehicle_sim model (central differences)
+            if veh.j2 and n_grad:  # the J2 term by the vehicle_sim model (central differences)
                 grav = 2
-                gc = (vs_gravity.acceleration(R_nd * sc.r, veh)
-                      + (veh.mu / veh.r_e ** 3) * (R_nd * sc.r)) / sc.g
-                GP = self._grav_grad_P(R_nd, P_nd)
+                Rg, Pg = R_nd[:n_grad], P_nd[:n_grad]
+                gc = (vs_gravity.acceleration(Rg * sc.r, veh)
+                      + (veh.mu / veh.r_e ** 3) * (Rg * sc.r)) / sc.g
+                GP = self._grav_grad_P(Rg, Pg)
         aero = self.aero.tables() if self.atmosphere else _NO_AERO
         out = _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc, GP, grav, self.atmosphere, n_req,
-                            sc.r, sc.v, sc.W, sc.g, veh.mu, self._omega, veh.r_e, veh.S,
-                            *MODEL, *aero)
+                            n_grad, sc.r, sc.v, sc.W, sc.g, *self._model, *MODEL, *aero)
         status, bad = out[9], out[10]
         if status == 1:
-            raise DynamicsError("R, V, P: expected finite vectors of shape (n, 3)")
+            raise DynamicsError(f"{'RVP'[int(bad)]}: expected finite vectors of shape (n, 3)"
+                                + (" away from the Earth's centre" if bad == 0 else ""))
         if status == 2:
             raise DynamicsError("body_axis: expected a non-zero vector")
         if status == 3:
             raise AtmosphereError(
                 f"altitude: {bad!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
-        return out[:9] + (status == 0 and n > n_req,)
+        return out[:9] + (status == 0 and R_nd.shape[0] > n_req,)
 
     def monitor_points(self, seg, traj, coll):
         """:func:`.grid.monitor_points`, kept for the last (seg, traj, coll) (the same
@@ -309,17 +337,13 @@ class CollocationTerms:
         if (pre is not None and pre[0] == t_si and np.array_equal(pre[1], R_nd)
                 and np.array_equal(pre[2], V_nd) and np.array_equal(pre[3], P_nd)):
             return pre[4]      # evaluated with the nodes (nodal, ``extra``)
-        f = self._fields(t_si, R_nd, V_nd, P_nd, R_nd.shape[0])
+        f = self._fields(t_si, R_nd, V_nd, P_nd, R_nd.shape[0], 0)
         return f[0], f[1], f[4]
 
     def _grav_grad_P(self, R_nd, P_nd):
-        """(dg_c/dR)^T P, nondimensional: inverse square analytic, J2 by central differences."""
+        """(dg_c/dR)^T P with the J2 term, nondimensional, by central differences of the
+        vehicle_sim model (the central field is analytic in :func:`_nodal_fields`)."""
         veh, sc = self.vehicle, self.sc
-        r = np.linalg.norm(R_nd, axis=1)
-        one_r = R_nd / r[:, None]
-        if not veh.j2:
-            rp = np.einsum("ij,ij->i", one_r, P_nd)
-            return (3.0 * rp[:, None] * one_r - P_nd) / (r ** 3)[:, None] + P_nd
         out = np.empty_like(P_nd)
         h = 1e-6
         for j in range(3):
@@ -339,7 +363,7 @@ class CollocationTerms:
         average; the midpoint state comes from the cubic Hermite interpolant of the nodal
         R, V and V' = -R + f 1_p + p_V (``coll``: the terms the trajectory was propagated
         with), the midpoint costate P_mid from the propagation itself, and all nodes and
-        midpoints go through one vectorised call of the vehicle_sim models.
+        midpoints go through one compiled call of the nodal models (:func:`_nodal_fields`).
 
         ``prefetch_monitor``: the node-placement monitor will be sampled along this
         trajectory (:func:`.grid.sample_monitor`, same ``coll``): its points go through

@@ -14,8 +14,9 @@ the mean of M over the phase.
   M      |dp_V/dt| with p_V = -(A + A_e p_a) 1_b / m + N 1_n / m (the gravity compensation
          of Eq. 4 is smooth and left out), sampled SUBSTEPS times per interval along a
          solution: state by cubic Hermite interpolation between the nodes (V' = -R + f 1_p
-         + p_V of the interval), costate in closed form (Eq. 36), one vectorised call of
-         the vehicle_sim models; M is piecewise constant on the sub-cells.
+         + p_V of the interval), costate in closed form (Eq. 36), the forces by the compiled
+         nodal models (with the nodes' own call when prefetched); M is piecewise constant
+         on the sub-cells.
   where  phases 1 and 2 (linear mass: any node times); the acceleration-limit arc keeps
          equal intervals (its mass law, Eq. 40, solves for one interval length). The
          counts per phase stay in proportion to the phase durations (segments.py).

@@ -110,7 +110,7 @@ class SolveOptions:
     errors of the same size at 12, 33, 65 and 100 nodes), so the default stays 'constant'.
     ``collocation='simpson'`` (not in the paper) takes the Simpson mean (p_l + 4 p_m + p_r)/6
     of each term over the interval (midpoint state by Hermite interpolation, nodes and
-    midpoints in one vectorised model call). Re-flown open loop (case 1, 33 nodes) it moves
+    midpoints in one compiled call of the nodal models). Re-flown open loop (case 1, 33 nodes) it moves
     the errors to the other side rather than shrinking them (altitude -19.7 m, lateral
     +10.2 m, +0.18 m/s against +7.9 m, -10.9 m, -0.24 m/s with 'constant'; 12 nodes +319 m /
     -179 m against -866 m / +343 m): the error is the piecewise-constant representation

@@ -35,6 +35,8 @@ def phase_drag(kind, A, pa, m, Ae1, Ae2):
     Ae = Ae1 + Ae2 if kind == PH_BOTH else Ae1
     D = A + Ae * pa
     return D, (0.0 if kind == PH_LIMIT else D / m), Ae
+
+
 _FRACTIONS: dict = {}      # n -> arange(n + 1) / n (node fractions of an equal split)
 
 
