@@ -119,11 +119,14 @@ class SolveOptions:
     ``warm_inner_only`` (the paper's Sec. IV suggestion): a warm start solves one Newton on
     [lambda_0, t_co] with lambda_m(t_co), D_a and the collocation terms lagged, then
     recomputes these lagged data along the new solution for the *next* update (one Eq. 42
-    step with x = 1), so they follow the flight. Closed loop (runner.fly, 12 nodes, MECO
-    errors altitude / lateral position / lateral velocity): case 1 -0.72 ft / -3.9 ft /
-    -0.20 ft/s, case 6 -0.95 ft / -2.7 ft / -9.7 ft/s, against -0.26 ft / +0.27 ft /
-    -0.008 ft/s and -2.8 ft / +3.3 ft / -11.9 ft/s with full outer convergence; without the
-    refresh case 6 ended -51 ft / +34 ft. Off by default: case 1 is more accurate converged.
+    step with x = 1), so they follow the flight. Closed loop (runner.fly, 12 nodes, the
+    default flight software, MECO errors altitude / lateral position / lateral velocity,
+    final speed; measured 2026-12-15): case 1 -0.68 ft / -3.7 ft / -0.18 ft/s, 16427.6 ft/s,
+    case 6 -0.76 ft / +7.5 ft / +0.95 ft/s, 15586.2 ft/s, against -0.26 ft / +0.27 ft /
+    -0.008 ft/s, 16434.9 ft/s and -0.27 ft / +0.35 ft / +0.008 ft/s, 15672.1 ft/s with full
+    outer convergence (case 6's lateral error is outside the paper's Table 2 bound, and
+    86 ft/s of final speed are lost); without the refresh case 6 ended -51 ft / +34 ft (an
+    earlier version). Off by default: every case is more accurate converged.
 
     (**) ``node_grid`` (not in the paper): 'uniform' splits each thrust phase into equal
     intervals (the paper's Fig. 2); 'equidistributed' (default) places the nodes of phases 1
