@@ -173,6 +173,29 @@ def test_bad_options_and_warm_start():
         fx.launch_solution(False, 12).body_axis(math.nan)
 
 
+def test_warm_gain_relaxes_the_iteration_only():
+    """SolveOptions.warm_x_max: warm re-solves filter with it from their first outer
+    iteration; the fixed point of Eq. 42 does not depend on x, so the solution is that of
+    the cold ramp's gain to within the outer tolerances (and a bad value names the field)."""
+    veh = fx.vehicle()
+    sol = fx.launch_solution(True, 12)
+    k = 2
+    p = GuidanceProblem(veh, sol.times[k], sol.R[k] + np.array([200.0, 0.0, 50.0]),
+                        sol.V[k] + np.array([4.0, 2.0, 0.0]), sol.m[k], True, fx.ATMOS, 12)
+    fast = solve(p, warm_start=sol)
+    slow = solve(p, warm_start=sol, options={"warm_x_max": 0.3})
+    assert fast.success and slow.success
+    assert fast._data["x_h"] == 0.6 and slow._data["x_h"] == 0.3
+    assert abs(fast.final_speed - slow.final_speed) < 1e-4
+    assert abs(fast.t_co - slow.t_co) < 1e-4
+    # a gain below the cold ramp's is raised to it (else the loop could never be stationary)
+    low = solve(p, warm_start=sol, options={"warm_x_max": 0.1})
+    assert low.success and low._data["x_h"] == 0.3
+    for bad in (0.0, 1.5, math.nan):
+        with pytest.raises(GuidanceInputError, match="^options.warm_x_max"):
+            solve(p, warm_start=sol, options={"warm_x_max": bad})
+
+
 @pytest.mark.parametrize("atmosphere", [False, True])
 def test_warm_inner_only_update_keeps_cutoff_on_h_rl10(atmosphere):
     """Inner-loop-only warm update (Newton on [lambda_0, t_co], PAPER_NOTES 12) from a

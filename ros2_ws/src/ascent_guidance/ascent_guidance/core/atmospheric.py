@@ -230,7 +230,8 @@ class CollocationTerms:
 
     def __init__(self, vehicle, sc, nv, atmosphere: bool, gravity: str, wind: str,
                  hold_tol: float, hold_max: int, ramp: int, x_max: float = 1.0,
-                 linear: bool = False, simpson: bool = False, aero_scale=(1.0, 1.0)):
+                 linear: bool = False, simpson: bool = False, aero_scale=(1.0, 1.0),
+                 x_warm: float | None = None):
         self.vehicle, self.sc, self.nv = vehicle, sc, nv
         self.atmosphere, self.gravity = atmosphere, gravity
         self.aero = default_aero() if atmosphere else None
@@ -238,6 +239,8 @@ class CollocationTerms:
             self.aero = ScaledAero(self.aero, *aero_scale)
         self.wind = make_wind(wind, vehicle=vehicle) if (atmosphere and wind != "none") else None
         self.hold_tol, self.hold_max, self.ramp, self.x_max = hold_tol, hold_max, ramp, x_max
+        # the gain of warm starts (no ramp; >= x_max, so that they can become stationary)
+        self.x_warm = x_max if x_warm is None else max(float(x_warm), x_max)
         self.linear = linear
         self.simpson = simpson
         self.k_start = None
@@ -431,7 +434,8 @@ class CollocationTerms:
     # --- homotopy gain of Eq. 42 ---------------------------------------------------------
     def gain(self, st, k, dt_co):
         """x held at 0 until t_co has (nearly) converged for the vacuum problem, then ramped
-        linearly over ``ramp`` outer iterations up to ``x_max`` (warm starts: x_max at once).
+        linearly over ``ramp`` outer iterations up to ``x_max`` (warm starts: ``x_warm`` at
+        once, SolveOptions.warm_x_max).
         The filter's fixed point p_hat = p_bar does not depend on x: x only sets the
         relaxation of the outer iteration (x = 1 is unstable for this vehicle, see
         :func:`ascent_guidance.core.outer.run_outer`)."""
@@ -441,7 +445,7 @@ class CollocationTerms:
                 self.k_start = k
         if st.homotopy_started:
             if self.k_start is None:       # warm start: no ramp
-                st.x_h = self.x_max
+                st.x_h = self.x_warm
             else:
                 st.x_h = min(self.x_max, (k - self.k_start + 1) / self.ramp)
         return st.x_h

@@ -14,8 +14,9 @@ Convergence aids (measured, see the tests and scripts/bench):
   are recomputed along the new solution for the next update (:func:`_refresh_lagged`).
 * With the paper's gain x -> 1 the collocation fixed-point iteration of this vehicle
   diverges in an oscillation (an eigenvalue of the map near -2.3), so x is capped at
-  ``x_max`` (default 0.3). Eq. 42's fixed point p_hat = p_bar is independent of x, so the
-  converged solution is the same; x_max only relaxes the iteration.
+  ``x_max`` (default 0.3; warm starts, which skip the ramp, use SolveOptions.warm_x_max,
+  default 0.6). Eq. 42's fixed point p_hat = p_bar is independent of x, so the converged
+  solution is the same; x_max only relaxes the iteration.
 * Inexact inner solves: while the outer loop still moves, the inner Newton stops at
   1e-3 x the last outer change (never below tol_newton at convergence).
 * Node re-placement (``regrid``, cold solves with SolveOptions.node_grid =

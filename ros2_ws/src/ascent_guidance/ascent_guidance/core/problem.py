@@ -147,6 +147,17 @@ class SolveOptions:
     33 nodes (uniform 35); re-flown open loop, 12 nodes -407 m / +81 m / +0.64 m/s, 33 nodes
     -12.3 m / -5.2 m / -0.14 m/s; closed loop case 1 -0.264 ft / +0.267 ft / -0.0081 ft/s.
     Vacuum problems are not graded.
+
+    (***) ``warm_x_max`` (not in the paper): a warm start skips the homotopy ramp and filters
+    with this gain from its first outer iteration. The fixed point does not depend on x
+    (outer.py), so neither does the solution (final speeds within 3e-5 m/s of x = 0.3,
+    inside the outer tolerances). The cold ramp stays at 0.3: the plain filter step
+    multiplies the oscillating mode of the collocation iteration (eigenvalue about -2.3 of
+    the map, outer.py) by 1 - 3.3 x, which stays inside (-1, 1) for x < 0.6; Anderson
+    extrapolates the rest. Measured on the 17 warm 10 s re-solves of the case 1, 3 and 6
+    flights (12 nodes): median outer iterations 14 / 14 / 15 at 0.3, 11 / 11 / 11 at 0.6,
+    10 / 10 / 9 at 0.7, all converged; at 1.0 one re-solve needed 100 iterations and one
+    reached another solution (690 m/s off); cold launch solves with x_max >= 0.5 fail.
     """
 
     max_newton_iterations: int = 30     # per outer iteration; 0 forces a failure (ends the solve)
@@ -159,6 +170,7 @@ class SolveOptions:
     homotopy_hold_max: int = 8          # ... or this many outer iterations
     homotopy_ramp: int = 10             # then x rises linearly over this many iterations
     homotopy_x_max: float = 0.3         # up to this gain (Eq. 42)
+    warm_x_max: float = 0.6             # warm starts: this gain (or homotopy_x_max if larger) (***)
     accelerate: bool = True             # Anderson acceleration of the outer loop
     warm_inner_only: bool = False       # warm starts: one Newton on [lambda_0, t_co] only
     collocation: str = "constant"       # 'constant' (paper, Eqs. 35-38), 'simpson' or 'linear' (*)
@@ -173,7 +185,8 @@ class SolveOptions:
                 raise GuidanceInputError(f"options.{name}: {v!r} not an integer in [{lo}, {hi}]")
         for name, lo, hi in (("tol_newton", 0.0, 1.0), ("tol_time_s", 0.0, 100.0),
                              ("tol_lambda_m", 0.0, 1.0), ("tol_coll", 0.0, 1.0),
-                             ("homotopy_hold_s", 0.0, 1e3), ("homotopy_x_max", 0.0, 1.0)):
+                             ("homotopy_hold_s", 0.0, 1e3), ("homotopy_x_max", 0.0, 1.0),
+                             ("warm_x_max", 0.0, 1.0)):
             _finite(f"options.{name}", getattr(self, name), lo, hi, lo_open=True)
         if self.collocation not in COLLOCATION_OPTIONS:
             raise GuidanceInputError(f"options.collocation: unknown option {self.collocation!r} "
@@ -397,6 +410,7 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
                                  hold_tol=opt.homotopy_hold_s / sc.t,
                                  hold_max=opt.homotopy_hold_max, ramp=opt.homotopy_ramp,
                                  x_max=opt.homotopy_x_max,
+                                 x_warm=max(opt.warm_x_max, opt.homotopy_x_max),
                                  linear=opt.collocation == "linear",
                                  simpson=opt.collocation == "simpson")
     t0 = problem.t0 / sc.t

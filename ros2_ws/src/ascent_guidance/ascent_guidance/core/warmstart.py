@@ -4,7 +4,7 @@ The previous solution's costates are propagated in closed form (Eqs. 28/36) to t
 t_co (absolute time) and the lagged mass costate are reused, and the filtered collocation
 terms are carried over to the new nodes: each new interval takes the values of the previous
 interval of the same thrust phase that contains its midpoint (nearest one otherwise). The
-homotopy is skipped (x = x_max from the first outer iteration). The node-placement monitor
+homotopy is skipped (x = SolveOptions.warm_x_max from the first outer iteration). The node-placement monitor
 of :mod:`.grid` travels with the solution (key "grid", optional: without it the re-solve
 places its nodes as a cold solve does; with SolveOptions.node_grid = 'uniform' it uses equal
 intervals per phase) and is re-sampled along the re-solve's own solution (outer._node_shift).
@@ -193,6 +193,6 @@ def warm_state(data, problem, nv, sc, t0, m0, rl10_ahead, on_limit, terms, cold,
     st.filt = new
     apply_filtered(st, new)
     st.homotopy_started = True
-    st.x_h = terms.x_max
+    st.x_h = terms.x_warm
     terms.k_start = None
     return st
