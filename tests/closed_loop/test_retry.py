@@ -1,8 +1,9 @@
 """The retry of a failed guidance update (fsw.scheduler: cold, nodes + 1, 3 x Newton cap).
 
-Campaign seed 0, run 626 (default dispersions, navigation filter): at the 10 s update both the
-warm 12-node re-solve (Newton cap at outer iteration 4) and a cold 12- or 13-node solve with
-the core's 30 Newton iterations fail; the cold 13-node retry with 90 converges. Expectation:
+Campaign seed 0, run 107 (default dispersions, navigation filter): at the 10 s update the warm
+12-node re-solve fails (Newton cap at outer iteration 5); the cold 13-node retry converges.
+(Run 626 was this case, needing the retry's 3 x Newton cap, until warm re-solves filtered with
+SolveOptions.warm_x_max = 0.6: its first attempt now converges.) Expectation:
 with the retry every update of the flight converges and MECO is inside the paper's Table 2
 bounds; without it the 10 s update fails (the flight then holds the launch solution for
 10 s). If a core change makes the first attempt converge, the second half of the test says
@@ -22,7 +23,7 @@ from vehicle_sim.vehicle import load_vehicle
 
 def _fly(retry: bool):
     m = DispersionModel()
-    cc, nav = m.flight_inputs(m.draw(0, 626), case(1))
+    cc, nav = m.flight_inputs(m.draw(0, 107), case(1))
     g = dataclasses.replace(GuidanceConfig(), retry_failed_solve=retry)
     return fly(1, nav=nav, case_config=cc, guidance=g)
 

@@ -152,7 +152,8 @@ def core_solver(vehicle, config: GuidanceConfig, cn_scale: float = 1.0,
     (``Environment.cn_scale``) and node count (None: ``config.nodes``).
     In-flight solves (t0 > 0) get ``config.resolve_max_newton_iterations`` if it is >= 0;
     ``retry`` (the retry of a failed solve): otherwise RETRY_NEWTON_FACTOR times the core's
-    default cap (campaign seed 0 run 626 at 10 s: the cold Newton needs 31-60 iterations)."""
+    default cap (campaign seed 0 run 626 at 10 s needed 31-60 iterations in the cold retry
+    before warm re-solves filtered with SolveOptions.warm_x_max; kept as the margin)."""
     from ascent_guidance.core import Environment, GuidanceProblem, SolveOptions, solve  # lazy
 
     env = Environment(atmosphere=config.atmosphere, gravity=config.gravity, wind=config.wind,
