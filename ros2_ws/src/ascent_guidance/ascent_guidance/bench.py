@@ -12,8 +12,9 @@ Prints one JSON object (and writes it to FILE with --out):
                         no outer loop; Newton on [lambda_0, t_co], collocation terms lagged)
   hg_warm_split_ms      where a full warm re-solve spends its time: mean ms per re-solve
                         in the outer loop's calls of the core's parts (:func:`solve_split`:
-                        the inner Newton with its propagations and Jacobians, the
-                        collocation terms with the nodal models, node placement, ...; timers
+                        the inner Newton, one compiled call with its propagations and
+                        Jacobians, the collocation terms with the nodal models, node
+                        placement, ...; timers
                         around the parts add about 1 us per call), outer iterations per
                         re-solve and ms_per_outer_iteration
   hg_cold_split_ms      the same for the cold launch solve
@@ -157,12 +158,10 @@ def core_timings(rep: int, max_pairs: int | None) -> dict:
 
 
 # the parts of a solve timed by solve_split: (label, owner, attribute, parent label); the
-# owner is the module or class the caller looks the name up in (outer imports newton,
-# propagate, ... by name)
+# owner is the module or class the caller looks the name up in (outer imports
+# inner_newton, build_segments, ... by name)
 SPLIT_PARTS = (
-    ("inner_newton", "outer", "newton", None),
-    ("propagate", "outer", "propagate", "inner_newton"),
-    ("jacobian", "outer", "jacobian", "inner_newton"),
+    ("inner_newton", "outer", "inner_newton", None),   # compiled: propagation, Psi, A16
     ("collocation_terms", "CollocationTerms", "raw_terms", None),
     ("nodal_models", "CollocationTerms", "nodal", "collocation_terms"),
     ("node_placement", "outer", "_node_shift", None),

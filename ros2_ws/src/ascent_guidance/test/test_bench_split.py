@@ -32,10 +32,9 @@ def test_split_of_a_solve(vacuum_launch):
     ref = solve(vacuum_launch)
     assert sp["outer_iterations"] == ref.outer_iterations
     # every part the vacuum solve runs was timed (the nodal models: inverse-square gravity)
-    for k in ("inner_newton", "propagate", "jacobian", "collocation_terms", "nodal_models",
-              "segments", "mass_costate", "anderson"):
+    for k in ("inner_newton", "collocation_terms", "nodal_models", "segments",
+              "mass_costate", "anderson"):
         assert sp[k] > 0.0, k
-    assert sp["propagate"] + sp["jacobian"] <= sp["inner_newton"]
     assert sp["nodal_models"] <= sp["collocation_terms"]
 
 

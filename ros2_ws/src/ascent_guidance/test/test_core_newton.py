@@ -4,6 +4,7 @@ import os
 import sys
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import test_core_fixtures as fx  # noqa: E402
@@ -63,3 +64,62 @@ def test_newton_on_a_scalar_problem_and_failure_paths():
     r = newton(lambda x: (np.array([x[0] - 1.0]), None), lambda x, aux: np.array([[1.0]]),
                [0.0], max_iter=0)
     assert not r.ok and r.iterations == 0
+
+
+def test_compiled_inner_newton_is_the_python_iteration_bit_for_bit():
+    """inner_solve runs the iteration of core.newton compiled with the compiled residual
+    and Jacobian (core.inner); newton() runs the same code as Python with the propagation,
+    Psi and the Jacobian called from Python: the same iterates, bit for bit, from a crude
+    start (step regulation) and from a near one."""
+    from ascent_guidance.core.terminal import psi
+    from ascent_guidance.core.vacuum import propagate
+    from ascent_guidance.core.variational import jacobian
+    nv, seg, R0, V0, jump, lam_star = _fixed_nodes_problem()
+    one_r, d = fx.up_downrange(nv, R0)
+
+    def fun(x):
+        tr = propagate(seg, R0, V0, x[:3], x[3:], coll=None, jump=jump)
+        return psi(tr.R[-1], tr.V[-1], tr.P[-1], tr.W[-1], nv.r_fs, nv.plane_normal), tr
+
+    def jac(x, tr):
+        return jacobian(seg, tr, nv, jump)
+
+    for start in (np.concatenate([np.sin(1.2) * one_r + np.cos(1.2) * d, np.zeros(3)]),
+                  lam_star * (1.0 + 1e-4)):
+        st = OuterState(lam0=start, t_co=seg.t_co, lam_m_co=jump.lam_m, counts=seg.counts)
+        compiled = inner_solve(nv, seg, R0, V0, st, jump, max_iter=40, tol=1e-12)
+        python = newton(fun, jac, start, max_iter=40, tol=1e-12)
+        assert compiled.ok and python.ok, (compiled.message, python.message)
+        assert compiled.iterations == python.iterations
+        assert compiled.history == python.history
+        assert np.array_equal(compiled.x, python.x)
+        assert np.array_equal(compiled.residual, python.residual)
+        assert np.array_equal(compiled.aux.P, python.aux.P)
+        assert np.array_equal(compiled.aux.R, python.aux.R)
+
+
+def test_python_newton_failure_messages_and_foreign_exceptions():
+    def ok_jac(x, aux):
+        return np.array([[1.0]])
+
+    def raising(x):
+        raise ValueError("below the model floor")
+    r = newton(raising, ok_jac, [0.0])
+    assert not r.ok and r.message == "residual failed: below the model floor"
+    assert r.aux is None and np.all(np.isnan(r.residual))
+
+    def singular(x, aux):
+        raise np.linalg.LinAlgError("Singular matrix")
+    r = newton(lambda x: (np.array([x[0] - 1.0]), None), singular, [0.0])
+    assert not r.ok and r.message == "singular Jacobian: Singular matrix"
+    r = newton(lambda x: (np.array([x[0] - 1.0]), None), lambda x, aux: np.array([[0.0]]),
+               [0.0])
+    assert not r.ok and r.message.startswith("singular Jacobian")
+    r = newton(lambda x: (np.array([x[0] - 1.0]), None), lambda x, aux: np.array([[np.nan]]),
+               [0.0])
+    assert not r.ok and r.message == "non-finite Newton step"
+
+    def buggy(x, aux):
+        raise TypeError("a programming error")
+    with pytest.raises(TypeError, match="a programming error"):
+        newton(lambda x: (np.array([x[0] - 1.0]), None), buggy, [0.0])

@@ -1,4 +1,5 @@
-"""HG guidance core (Sec. II and Appendix of Calise, Melamed & Lee, JGCD 1998); numpy only.
+"""HG guidance core (Sec. II and Appendix of Calise, Melamed & Lee, JGCD 1998); numpy and its
+compiled kernels (numba, :mod:`vehicle_sim.jit`), no ROS.
 
 Public API: :class:`Environment`, :class:`GuidanceProblem`, :class:`SolveOptions`,
 :func:`solve` -> :class:`GuidanceResult` (``body_axis(t)``, ``warm_start_data()``),
@@ -13,7 +14,8 @@ Modules (one concern each):
   terminal      Psi of Eqs. 12, 22 and partials (A14-A17), the corrected jump (Eqs. 23-25,
                 A10-A11), the mass costate lambda_m (PAPER_NOTES 1)
   variational   the Appendix sweep and Jacobian (A1-A16)
-  newton        Newton with step-size regulation
+  newton        Newton with step-size regulation (one iteration, compiled or as Python)
+  inner         the inner loop's Newton on lambda_0 compiled (residual, Jacobian, iteration)
   atmospheric   collocation terms p_V, q_V, q_R with analytic partials (Eqs. 4, 15, 20, 39),
                 the homotopy gain (Eq. 42)
   outer         the outer loop of Fig. 3 (Eq. 41, lagged lambda_m, filter, Anderson)

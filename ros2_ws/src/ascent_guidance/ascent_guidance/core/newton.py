@@ -3,9 +3,14 @@
 The step dx = -J^-1 F is capped relative to |x| and halved until the residual norm falls;
 from a near start the full step is taken and convergence is quadratic. Never raises on a
 numerical failure: returns ``ok = False`` with a message.
+
+The iteration is written once (:func:`_loop`) and bound to its residual and Jacobian by
+:func:`bind`: compiled with the compiled inner-loop residual (:mod:`.inner`, the outer
+loop's fixed-node solves) and as Python with any callables (:func:`newton`).
 """
 from __future__ import annotations
 
+import types
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,54 +53,141 @@ def newton_step(J, F, x, step_cap):
     return dx, s, np.all(np.isfinite(dx))
 
 
-def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
-    """Solve fun(x)[0] = 0.
+# statuses of the iteration (_loop)
+CONVERGED, CAP, SINGULAR, NONFINITE_STEP, NO_DECREASE, ROUNDING_FLOOR, RESIDUAL_FAILED = range(7)
 
-    ``fun(x) -> (F, aux)``, ``jac(x, aux) -> J``. ``step_cap``: max |dx| / max(|x|, 1).
-    Converged when max|F| <= tol. ``max_iter = 0`` returns the start (not converged unless
-    it already satisfies tol).
-    """
-    x = np.array(x0, dtype=float)
-    history = []
-    try:
-        F, aux = fun(x)
-    except (FloatingPointError, ValueError, np.linalg.LinAlgError) as exc:
-        return NewtonResult(x, np.full(x.size, np.nan), None, 0, False, f"residual failed: {exc}", history)
+
+def RESIDUAL(x, data):
+    """Placeholder of :func:`_loop`'s residual (replaced by :func:`bind`)."""
+    raise NotImplementedError("newton._loop: RESIDUAL is bound by newton.bind")
+
+
+def JACOBIAN(x, aux, data):
+    """Placeholder of :func:`_loop`'s Jacobian (replaced by :func:`bind`)."""
+    raise NotImplementedError("newton._loop: JACOBIAN is bound by newton.bind")
+
+
+def _loop(data, x0, max_iter, tol, step_cap, max_halvings):
+    """The iteration, written once (module docstring): ``RESIDUAL(x, data) -> (F, aux)`` and
+    ``JACOBIAN(x, aux, data) -> J`` are this function's globals, bound by
+    :func:`bind` (compiled with the compiled residual of the inner loop, :mod:`.inner`) or
+    to the Python callables of :func:`newton`. Returns (x, F, aux, iterations, status,
+    max|F|, the residual norms of the accepted iterates)."""
+    x = x0.copy()
+    hist = np.empty(max_iter + 1)
+    F, aux = RESIDUAL(x, data)
     nF = _inf_norm(F)
-    history.append(nF)
+    hist[0] = nF
+    nh = 1
+    if not nF < np.inf:
+        return x, F, aux, 0, RESIDUAL_FAILED, nF, hist[:nh]
     for it in range(1, max_iter + 1):
         if nF <= tol:
-            return NewtonResult(x, F, aux, it - 1, True, "converged", history)
+            return x, F, aux, it - 1, CONVERGED, nF, hist[:nh]
+        dx = np.zeros(x.size)
+        s = 0.0
+        finite = False
         try:
-            J = jac(x, aux)
-            dx, s, finite = newton_step(np.asarray(J, dtype=float), np.asarray(F, dtype=float),
-                                        x, step_cap)
-        except (np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
-            return NewtonResult(x, F, aux, it - 1, False, f"singular Jacobian: {exc}", history)
+            J = JACOBIAN(x, aux, data)
+            dx, s, finite = newton_step(J, F, x, step_cap)
+        except Exception:
+            return x, F, aux, it - 1, SINGULAR, nF, hist[:nh]
         if not finite:
-            return NewtonResult(x, F, aux, it - 1, False, "non-finite Newton step", history)
+            return x, F, aux, it - 1, NONFINITE_STEP, nF, hist[:nh]
         accepted = False
+        xn, Fn, auxn, nFn = x, F, aux, nF
         for _ in range(max_halvings):
             xn = x + s * dx
-            try:
-                Fn, auxn = fun(xn)
-                nFn = _inf_norm(Fn)
-            except (FloatingPointError, ValueError, np.linalg.LinAlgError):
-                nFn = np.inf
+            Fn, auxn = RESIDUAL(xn, data)
+            nFn = _inf_norm(Fn)
             if nFn < nF:
                 accepted = True
                 break
             s *= 0.5
         if not accepted:
             # at the rounding floor the residual cannot fall further
-            ok = nF <= 1e3 * tol
-            return NewtonResult(x, F, aux, it, ok,
-                                "converged (rounding floor)" if ok else
-                                "step-size regulation could not reduce the residual", history)
+            return x, F, aux, it, (ROUNDING_FLOOR if nF <= 1e3 * tol else NO_DECREASE), nF, \
+                hist[:nh]
         x, F, aux, nF = xn, Fn, auxn, nFn
-        history.append(nF)
-    ok = nF <= tol
-    return NewtonResult(x, F, aux, max_iter, ok,
-                        "converged" if ok else
-                        f"iteration cap {max_iter} reached, residual {nF:.3e} > tol {tol:.1e}",
-                        history)
+        hist[nh] = nF
+        nh += 1
+    return x, F, aux, max_iter, (CONVERGED if nF <= tol else CAP), nF, hist[:nh]
+
+
+def bind(residual, jacobian, name: str):
+    """:func:`_loop` with its ``RESIDUAL`` and ``JACOBIAN`` bound (the same code object,
+    so one algorithm whether it runs compiled or as Python). ``name``: unique per binding
+    (the kernel cache of :mod:`vehicle_sim.jit` keys a compiled binding by it)."""
+    g = dict(_loop.__globals__, RESIDUAL=residual, JACOBIAN=jacobian)
+    f = types.FunctionType(_loop.__code__, g, name, _loop.__defaults__)
+    f.__qualname__ = name
+    return f
+
+
+def _py_residual(x, data):
+    return data[0](x)
+
+
+def _py_jacobian(x, aux, data):
+    return data[1](x, aux)
+
+
+_python_loop = bind(_py_residual, _py_jacobian, "_python_loop")
+_CAUGHT = (FloatingPointError, ValueError, np.linalg.LinAlgError)
+
+
+def result(out, tol, max_iter, detail: str = "") -> NewtonResult:
+    """A :class:`NewtonResult` from the tuple of :func:`_loop` (``detail``: the text of the
+    exception behind a failed residual or Jacobian, if known)."""
+    x, F, aux, its, status, nF, hist = out
+    tail = f": {detail}" if detail else ""
+    msg = {CONVERGED: "converged",
+           CAP: f"iteration cap {max_iter} reached, residual {nF:.3e} > tol {tol:.1e}",
+           SINGULAR: "singular Jacobian" + tail, NONFINITE_STEP: "non-finite Newton step",
+           NO_DECREASE: "step-size regulation could not reduce the residual",
+           ROUNDING_FLOOR: "converged (rounding floor)",
+           RESIDUAL_FAILED: "residual failed" + (tail or ": non-finite")}[status]
+    ok = status in (CONVERGED, ROUNDING_FLOOR)
+    if status == RESIDUAL_FAILED:
+        return NewtonResult(x, np.full(x.size, np.nan), None, 0, False, msg, list(hist))
+    return NewtonResult(x, F, aux, int(its), ok, msg, list(hist))
+
+
+def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
+    """Solve fun(x)[0] = 0.
+
+    ``fun(x) -> (F, aux)``, ``jac(x, aux) -> J``. ``step_cap``: max |dx| / max(|x|, 1).
+    Converged when max|F| <= tol. ``max_iter = 0`` returns the start (not converged unless
+    it already satisfies tol). A residual that raises a FloatingPointError, ValueError or
+    LinAlgError counts as not finite (the start: "residual failed: ..."), a Jacobian or
+    step that raises one ends with "singular Jacobian: ..."; other exceptions propagate.
+    """
+    x = np.array(x0, dtype=float)
+    f_err: list = []
+    j_err: list = []
+
+    def f(xx):
+        try:
+            F, aux = fun(xx)
+        except _CAUGHT as exc:
+            f_err.append(exc)
+            return np.full(xx.size, np.nan), None
+        return np.asarray(F, dtype=float), aux
+
+    def j(xx, aux):
+        try:
+            return np.asarray(jac(xx, aux), dtype=float)
+        except BaseException as exc:      # ends the iteration (SINGULAR); re-raised below
+            j_err.append(exc)             # unless one of _CAUGHT
+            raise
+
+    out = _python_loop((f, j), x, max_iter, tol, step_cap, max_halvings)
+    status = out[4]
+    detail = ""
+    if status == SINGULAR and j_err:
+        if not isinstance(j_err[-1], _CAUGHT):
+            raise j_err[-1]
+        detail = str(j_err[-1])
+    elif status == RESIDUAL_FAILED and f_err:
+        detail = str(f_err[0])
+    return result(out, tol, max_iter, detail)

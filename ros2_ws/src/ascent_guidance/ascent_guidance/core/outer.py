@@ -48,6 +48,7 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
+from .inner import inner_newton
 from .newton import newton
 from .segments import build_segments, node_times
 from .terminal import Jump, lambda_m_nodes, psi
@@ -105,17 +106,9 @@ def _iterate(phase, x, seg, tr, nr):
 
 
 def inner_solve(nv, seg, R0, V0, st: OuterState, jump, max_iter, tol):
-    """Newton on lambda_0 with nodes, collocation terms and lambda_m fixed (Sec. II.C)."""
-    coll = st.coll
-
-    def fun(x):
-        tr = propagate(seg, R0, V0, x[:3], x[3:], coll=coll, jump=jump)
-        return psi(tr.R[-1], tr.V[-1], tr.P[-1], tr.W[-1], nv.r_fs, nv.plane_normal), tr
-
-    def jac(x, tr):
-        return jacobian(seg, tr, nv, jump)
-
-    return newton(fun, jac, st.lam0, max_iter=max_iter, tol=tol)
+    """Newton on lambda_0 with nodes, collocation terms and lambda_m fixed (Sec. II.C),
+    compiled (:func:`.inner.inner_newton`)."""
+    return inner_newton(nv, seg, R0, V0, st.lam0, st.coll, jump, max_iter, tol)
 
 
 def inner_solve_with_cutoff(nv, t0, R0, V0, m0, n_intervals, st: OuterState, p_rl10,

@@ -1,0 +1,62 @@
+"""The inner loop of Fig. 3 compiled: Newton on lambda_0 = [P0; -Q0] with the nodes, the
+collocation terms and lambda_m fixed (Sec. II.C), the residual Psi (Eqs. 12, 22) of the
+closed-form propagation (:func:`.vacuum.sweep`) and the Appendix Jacobian (A16,
+:func:`.variational._jacobian`), in one call: the iteration of :mod:`.newton` (the same code)
+bound to these compiled functions.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from vehicle_sim.jit import njit
+
+from .newton import bind, result
+from .slopes import MODEL
+from .terminal import psi
+from .vacuum import Trajectory, _prepared, jump_args, sweep
+from .variational import _jacobian
+
+
+@njit
+def _residual(x, data):
+    """(Psi, the sweep's nodal solution) for lambda_0 = x (:func:`.vacuum.propagate`)."""
+    (E, Em, Cn, Cm, cl, cm, cr, pv_inc, k, zs0, jump, model, r_fs, one_f,
+     t, tau, f, f_mid, f_end) = data
+    zc0 = x[:3] + 1j * x[3:]
+    zs, zc, zm, W_minus, pi = sweep(E, Em, Cn, Cm, cl, cm, cr, pv_inc, k, zs0, zc0, jump,
+                                    model)
+    F = psi(zs[-1].real, zs[-1].imag, zc[-1].real, zc[-1].imag, r_fs, one_f)
+    return F, (zs, zc, zm, W_minus, pi)
+
+
+@njit
+def _jacobian_of(x, aux, data):
+    """The Appendix Jacobian (A16) at the sweep's solution ``aux``."""
+    (E, Em, Cn, Cm, cl, cm, cr, pv_inc, k, zs0, jump, model, r_fs, one_f,
+     t, tau, f, f_mid, f_end) = data
+    zs, zc, zm, W_minus, pi = aux
+    return _jacobian(t, tau, f, f_mid, f_end, zs.real, zs.imag, zc.real, zc.imag, zm.real, k,
+                     jump, model, r_fs, one_f)[0]
+
+
+_inner_loop = njit(bind(_residual, _jacobian_of, "_inner_loop"))
+
+
+def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
+                 max_halvings=25):
+    """:func:`.newton.newton` on Psi(lambda_0) = 0 for fixed segments ``seg``, collocation
+    terms ``coll`` and jump, in one compiled call; ``aux`` of the result is the
+    :class:`.vacuum.Trajectory` of the solution."""
+    k = -1 if seg.k_co is None else seg.k_co
+    zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
+    data = _prepared(seg, coll) + (k, zs0, jump_args(seg, jump), MODEL, float(nv.r_fs),
+                                   np.asarray(nv.plane_normal, dtype=float), seg.t, seg.tau,
+                                   seg.f, seg.f_mid, seg.f_end)
+    out = _inner_loop(data, np.array(lam0, dtype=float), int(max_iter), float(tol),
+                      float(step_cap), int(max_halvings))
+    nr = result(out, tol, max_iter)
+    if nr.aux is not None:
+        zs, zc, zm, W_minus, pi = nr.aux
+        nr.aux = Trajectory(R=zs.real, V=zs.imag, P=zc.real, W=zc.imag, P_mid=zm.real,
+                            W_co_minus=W_minus if k >= 0 else None, pi=pi)
+    return nr
