@@ -114,7 +114,17 @@ def test_python_newton_failure_messages_and_foreign_exceptions():
     assert not r.ok and r.message == "singular Jacobian: Singular matrix"
     r = newton(lambda x: (np.array([x[0] - 1.0]), None), lambda x, aux: np.array([[0.0]]),
                [0.0])
-    assert not r.ok and r.message.startswith("singular Jacobian")
+    assert not r.ok and r.message == "singular Jacobian: Matrix is singular to machine precision."
+    # a non-finite start residual that does not raise: the iteration runs (as before)
+    r = newton(lambda x: (np.array([np.nan]), "start"), ok_jac, [0.0])
+    assert not r.ok and r.message == "non-finite Newton step" and r.aux == "start"
+    r = newton(lambda x: (np.array([np.inf]), "start"), ok_jac, [0.0], max_iter=0)
+    assert not r.ok and r.message.startswith("iteration cap 0 reached, residual inf")
+    r = newton(lambda x: (np.array([x[0] - 1.0]), None), ok_jac, [0.0], max_iter=-1)
+    assert not r.ok and r.iterations == -1 and r.history == [1.0]
+    assert all(type(h) is float for h in newton(lambda x: (np.array([x[0] ** 2 - 2.0]), None),
+                                               lambda x, aux: np.array([[2.0 * x[0]]]),
+                                               [1.0]).history)
     r = newton(lambda x: (np.array([x[0] - 1.0]), None), lambda x, aux: np.array([[np.nan]]),
                [0.0])
     assert not r.ok and r.message == "non-finite Newton step"
@@ -123,3 +133,7 @@ def test_python_newton_failure_messages_and_foreign_exceptions():
         raise TypeError("a programming error")
     with pytest.raises(TypeError, match="a programming error"):
         newton(lambda x: (np.array([x[0] - 1.0]), None), buggy, [0.0])
+    # a Jacobian of the wrong shape is a programming error too (raised by the step)
+    with pytest.raises(Exception) as exc:
+        newton(lambda x: (np.array([x[0] - 1.0]), None), lambda x, aux: np.array([1.0]), [0.0])
+    assert not isinstance(exc.value, (ValueError, FloatingPointError, np.linalg.LinAlgError))

@@ -46,7 +46,9 @@ def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
                  max_halvings=25):
     """:func:`.newton.newton` on Psi(lambda_0) = 0 for fixed segments ``seg``, collocation
     terms ``coll`` and jump, in one compiled call; ``aux`` of the result is the
-    :class:`.vacuum.Trajectory` of the solution."""
+    :class:`.vacuum.Trajectory` of the solution. A singular Jacobian ends it with "singular
+    Jacobian" (the compiled solve's LinAlgError has no text here); a cutoff ahead without a
+    jump raises ValueError (:func:`.vacuum.jump_args`) before the iteration."""
     k = -1 if seg.k_co is None else seg.k_co
     zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
     data = _prepared(seg, coll) + (k, zs0, jump_args(seg, jump), MODEL, float(nv.r_fs),

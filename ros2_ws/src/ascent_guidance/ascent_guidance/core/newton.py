@@ -67,19 +67,31 @@ def JACOBIAN(x, aux, data):
     raise NotImplementedError("newton._loop: JACOBIAN is bound by newton.bind")
 
 
+def STEP(J, F, x, step_cap, data):
+    """Placeholder of :func:`_loop`'s step (:func:`newton_step`, replaced by :func:`bind`)."""
+    raise NotImplementedError("newton._loop: STEP is bound by newton.bind")
+
+
+def RAISED(aux):
+    """Placeholder of :func:`_loop`'s test for a residual that raised (replaced by
+    :func:`bind`)."""
+    raise NotImplementedError("newton._loop: RAISED is bound by newton.bind")
+
+
 def _loop(data, x0, max_iter, tol, step_cap, max_halvings):
-    """The iteration, written once (module docstring): ``RESIDUAL(x, data) -> (F, aux)`` and
-    ``JACOBIAN(x, aux, data) -> J`` are this function's globals, bound by
-    :func:`bind` (compiled with the compiled residual of the inner loop, :mod:`.inner`) or
-    to the Python callables of :func:`newton`. Returns (x, F, aux, iterations, status,
-    max|F|, the residual norms of the accepted iterates)."""
+    """The iteration, written once (module docstring). Its globals ``RESIDUAL(x, data) ->
+    (F, aux)``, ``JACOBIAN(x, aux, data) -> J``, ``STEP`` (:func:`newton_step`) and
+    ``RAISED(aux)`` (the start residual raised: no iterate) are bound by :func:`bind`:
+    compiled with the compiled residual of the inner loop (:mod:`.inner`), or to the
+    Python callables of :func:`newton`. Returns (x, F, aux, iterations, status, max|F|, the
+    residual norms of the accepted iterates)."""
     x = x0.copy()
-    hist = np.empty(max_iter + 1)
+    hist = np.empty(max(max_iter, 0) + 1)
     F, aux = RESIDUAL(x, data)
     nF = _inf_norm(F)
     hist[0] = nF
     nh = 1
-    if not nF < np.inf:
+    if RAISED(aux):
         return x, F, aux, 0, RESIDUAL_FAILED, nF, hist[:nh]
     for it in range(1, max_iter + 1):
         if nF <= tol:
@@ -89,7 +101,7 @@ def _loop(data, x0, max_iter, tol, step_cap, max_halvings):
         finite = False
         try:
             J = JACOBIAN(x, aux, data)
-            dx, s, finite = newton_step(J, F, x, step_cap)
+            dx, s, finite = STEP(J, F, x, step_cap, data)
         except Exception:
             return x, F, aux, it - 1, SINGULAR, nF, hist[:nh]
         if not finite:
@@ -114,14 +126,27 @@ def _loop(data, x0, max_iter, tol, step_cap, max_halvings):
     return x, F, aux, max_iter, (CONVERGED if nF <= tol else CAP), nF, hist[:nh]
 
 
-def bind(residual, jacobian, name: str):
-    """:func:`_loop` with its ``RESIDUAL`` and ``JACOBIAN`` bound (the same code object,
-    so one algorithm whether it runs compiled or as Python). ``name``: unique per binding
-    (the kernel cache of :mod:`vehicle_sim.jit` keys a compiled binding by it)."""
-    g = dict(_loop.__globals__, RESIDUAL=residual, JACOBIAN=jacobian)
+def bind(residual, jacobian, name: str, step=None, raised=None):
+    """:func:`_loop` with its ``RESIDUAL``, ``JACOBIAN``, ``STEP`` and ``RAISED`` bound
+    (the same code object, so one algorithm whether it runs compiled or as Python; the
+    module's other globals as they are now: patching them later does not reach a binding).
+    ``name``: unique per binding (the kernel cache of :mod:`vehicle_sim.jit` keys a compiled
+    binding by it); ``raised``: default never (a compiled residual does not raise)."""
+    g = dict(_loop.__globals__, RESIDUAL=residual, JACOBIAN=jacobian,
+             STEP=_step if step is None else step, RAISED=_never if raised is None else raised)
     f = types.FunctionType(_loop.__code__, g, name, _loop.__defaults__)
     f.__qualname__ = name
     return f
+
+
+@njit
+def _never(aux):
+    return False
+
+
+@njit
+def _step(J, F, x, step_cap, data):
+    return newton_step(J, F, x, step_cap)
 
 
 def _py_residual(x, data):
@@ -132,7 +157,21 @@ def _py_jacobian(x, aux, data):
     return data[1](x, aux)
 
 
-_python_loop = bind(_py_residual, _py_jacobian, "_python_loop")
+def _py_step(J, F, x, step_cap, data):
+    try:
+        return newton_step(J, F, x, step_cap)
+    except BaseException as exc:       # ends the iteration (SINGULAR): kept for newton()
+        data[2].append(exc)
+        raise
+
+
+class _Raised:
+    """The ``aux`` of a Python residual that raised (:func:`newton`)."""
+
+
+_RAISED = _Raised()
+_python_loop = bind(_py_residual, _py_jacobian, "_python_loop", step=_py_step,
+                    raised=lambda aux: aux is _RAISED)
 _CAUGHT = (FloatingPointError, ValueError, np.linalg.LinAlgError)
 
 
@@ -149,8 +188,8 @@ def result(out, tol, max_iter, detail: str = "") -> NewtonResult:
            RESIDUAL_FAILED: "residual failed" + (tail or ": non-finite")}[status]
     ok = status in (CONVERGED, ROUNDING_FLOOR)
     if status == RESIDUAL_FAILED:
-        return NewtonResult(x, np.full(x.size, np.nan), None, 0, False, msg, list(hist))
-    return NewtonResult(x, F, aux, int(its), ok, msg, list(hist))
+        return NewtonResult(x, np.full(x.size, np.nan), None, 0, False, msg, hist.tolist())
+    return NewtonResult(x, F, aux, int(its), ok, msg, hist.tolist())
 
 
 def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
@@ -165,13 +204,17 @@ def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
     x = np.array(x0, dtype=float)
     f_err: list = []
     j_err: list = []
+    start = [True]
 
     def f(xx):
         try:
             F, aux = fun(xx)
         except _CAUGHT as exc:
             f_err.append(exc)
-            return np.full(xx.size, np.nan), None
+            # the start has no iterate (RESIDUAL_FAILED); later a failed trial step
+            return np.full(xx.size, np.nan), (_RAISED if start[0] else None)
+        finally:
+            start[0] = False
         return np.asarray(F, dtype=float), aux
 
     def j(xx, aux):
@@ -181,13 +224,15 @@ def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
             j_err.append(exc)             # unless one of _CAUGHT
             raise
 
-    out = _python_loop((f, j), x, max_iter, tol, step_cap, max_halvings)
+    step_err: list = []
+    out = _python_loop((f, j, step_err), x, max_iter, tol, step_cap, max_halvings)
     status = out[4]
     detail = ""
-    if status == SINGULAR and j_err:
-        if not isinstance(j_err[-1], _CAUGHT):
-            raise j_err[-1]
-        detail = str(j_err[-1])
+    errors = j_err + step_err
+    if status == SINGULAR and errors:
+        if not isinstance(errors[-1], _CAUGHT):
+            raise errors[-1]
+        detail = str(errors[-1])
     elif status == RESIDUAL_FAILED and f_err:
         detail = str(f_err[0])
     return result(out, tol, max_iter, detail)

@@ -219,7 +219,8 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             if terms is not None and converged and opts.get("refresh", 0.0) > 0.0:
                 _refresh_lagged(st, terms, seg, tr, lam, opts["refresh"])
             hist.append((k, nr.iterations, float(np.max(np.abs(nr.residual))), 0.0, 0.0, 0.0, 0.0))
-            its.append(_iterate(phase, st.x_h, seg, tr, nr))
+            # (the gain of this update's Eq. 42 step is the refresh's, for the next update)
+            its.append(_iterate(phase, opts.get("refresh", 0.0), seg, tr, nr))
             break
         d_lam = dt_co = 0.0
         y = [np.zeros(0)]
