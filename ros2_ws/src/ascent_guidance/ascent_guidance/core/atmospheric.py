@@ -53,7 +53,7 @@ from vehicle_sim.jit import njit
 from .grid import monitor_points
 from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
 from .slopes import MODEL, RL10Exit, blend_point
-from .segments import PH_LIMIT, phase_drag
+from .segments import PH_LIMIT, aero_pv, phase_drag
 
 
 @njit
@@ -93,20 +93,22 @@ _NO_AERO = (np.zeros(2), np.zeros((1, 2)), 0.0, 1.0, 1.0, 1.0)
 
 
 @njit
-def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, n_grad, r_s,
+def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g_in, gP_in, grav, atmos, n_req, n_grad, r_s,
                   v_s, W_s, g_s, mu, om, r_e, S, kinks, blend, lefts, widths, coef, ceil, breaks,
                   flat, h_min, h_max, cn_scale, ca_scale):
     """The nodal quantities of :meth:`CollocationTerms.nodal` (nondimensional; module
     docstring) at the points (rows), in one compiled loop:
 
-    (A, N 1_n, dA/dV, dA/dR, p_a, dp_a/dh, g_c, (dg_c/dR)^T P, 1_R, status, bad value).
+    (A, N 1_n, dA/dV, dA/dR, p_a [Pa], dp_a/dh [Pa/m], g_c, (dg_c/dR)^T P, 1_R, status,
+    bad value), nondimensional but for the two pressures (the caller scales them).
 
     The models are vehicle_sim's (``dynamics._aero_many``: US76, Eq. 45, Eq. 46 at each
     point, as ``aero_state``), the slopes blended near the US76 boundaries
     (:func:`.slopes.blend_point`), the drag gradients of :func:`_drag_gradients`.
     ``Vw`` the wind velocity at the points [m/s] (no rows: calm), ``Jw`` its position
     Jacobian at the first rows (no rows: none); ``grav`` 0 no gravity compensation
-    ('linear'), 1 inverse square, 2 the given ``gc_in``, ``GP_in`` (J2); ``atmos`` False:
+    ('linear'), 1 inverse square, 2 the given gravity ``g_in`` [m/s^2] and nondimensional
+    (dg/dR)^T P ``gP_in`` (J2); both get the omega^2 R terms of Eq. 4 here; ``atmos`` False:
     gravity terms only. Only the first ``n_grad`` rows get the gravity terms (the others,
     the monitor's points, need the forces alone: zeros there).
     status: 0 ok; 1 a non-finite input or R = 0 (bad = 0, 1, 2 for R, V, P); 2 a zero
@@ -142,23 +144,27 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, n_
             one_r[i, c] = R[i, c] / r
         if i >= n_grad:
             continue
+        if grav == 0:
+            continue
         if grav == 1:
-            # the vehicle_sim gravity model (inverse square, no J2) + omega^2 R (Eq. 4)
+            # the vehicle_sim gravity model (inverse square, no J2) and, nondimensional,
+            # (dg/dR)^T P = (3 (1_R.P) 1_R - P) / r^3
             g = central_point(R[i, 0], R[i, 1], R[i, 2], mu)
-            for c in range(3):
-                gc[i, c] = (g[c] + w2 * R[i, c]) / g_s
-            # (dg_c/dR)^T P nondimensional: (3 (1_R.P) 1_R - P) / r^3 + P
             x, y, z = R_nd[i, 0], R_nd[i, 1], R_nd[i, 2]
             rn = np.sqrt(x * x + y * y + z * z)
             ux, uy, uz = x / rn, y / rn, z / rn
             rp = ux * P_nd[i, 0] + uy * P_nd[i, 1] + uz * P_nd[i, 2]
             u = (ux, uy, uz)
-            for c in range(3):
-                GP[i, c] = (3.0 * rp * u[c] - P_nd[i, c]) / rn ** 3 + P_nd[i, c]
-        elif grav == 2:
-            for c in range(3):
-                gc[i, c] = gc_in[i, c]
-                GP[i, c] = GP_in[i, c]
+            gP = ((3.0 * rp * u[0] - P_nd[i, 0]) / rn ** 3,
+                  (3.0 * rp * u[1] - P_nd[i, 1]) / rn ** 3,
+                  (3.0 * rp * u[2] - P_nd[i, 2]) / rn ** 3)
+        else:
+            g = (g_in[i, 0], g_in[i, 1], g_in[i, 2])
+            gP = (gP_in[i, 0], gP_in[i, 1], gP_in[i, 2])
+        for c in range(3):
+            # g_c = g + omega^2 R and (dg_c/dR)^T P = (dg/dR)^T P + P (Eq. 4, omega = 1)
+            gc[i, c] = (g[c] + w2 * R[i, c]) / g_s
+            GP[i, c] = gP[c] + P_nd[i, c]
     if not atmos:
         return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, status, 0.0
     b = np.empty((n, 3))
@@ -204,12 +210,11 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc_in, GP_in, grav, atmos, n_req, n_
                 for k in range(3):
                     s += Jw[i, k, j] * g_u[i, k]
                 g_R[i, j] -= s
-    r2 = r_s ** 2                   # Scales.pressure: p [Pa] -> p r_bar^2 / W_bar
     for i in range(n):
         A[i] = out[14, i] / W_s
         Nw = out[15, i] / W_s
-        pa[i] = out[2, i] * r2 / W_s
-        dpa[i] = dp[i] * r2 / W_s * r_s
+        pa[i] = out[2, i]           # SI here, nondimensional in the caller (Scales.pressure)
+        dpa[i] = dp[i]
         for c in range(3):
             N1n[i, c] = Nw * out[16 + c, i]
             gV[i, c] = g_u[i, c] * v_s / W_s
@@ -298,19 +303,19 @@ class CollocationTerms:
             Vw = np.array(np.broadcast_to(self.wind.velocity(R, t_si), R.shape), dtype=float)
             if not self.wind.calm and n_grad:
                 Jw = self.wind.jacobian(R[:n_grad], t_si)
-        grav, gc, GP = 0, _EMPTY3, _EMPTY3
+        grav, g, gP = 0, _EMPTY3, _EMPTY3
         if self.gravity == "inverse-square":
             grav = 1
             if veh.j2 and n_grad:  # the J2 term by the vehicle_sim model (central differences)
                 grav = 2
                 Rg, Pg = R_nd[:n_grad], P_nd[:n_grad]
-                gc = (vs_gravity.acceleration(Rg * sc.r, veh)
-                      + (veh.mu / veh.r_e ** 3) * (Rg * sc.r)) / sc.g
-                GP = self._grav_grad_P(Rg, Pg)
+                g = vs_gravity.acceleration(Rg * sc.r, veh)
+                gP = self._grav_grad_P(Rg, Pg)
         aero = self.aero.tables() if self.atmosphere else _NO_AERO
-        out = _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, gc, GP, grav, self.atmosphere, n_req,
+        out = _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g, gP, grav, self.atmosphere, n_req,
                             n_grad, sc.r, sc.v, sc.W, sc.g, *self._model, *MODEL, *aero)
         status, bad = out[9], out[10]
+        out = out[:4] + (sc.pressure(out[4]), sc.pressure(out[5]) * sc.r) + out[6:]
         if status == 1:
             raise DynamicsError(f"{'RVP'[int(bad)]}: expected finite vectors of shape (n, 3)"
                                 + (" away from the Earth's centre" if bad == 0 else ""))
@@ -344,8 +349,9 @@ class CollocationTerms:
         return f[0], f[1], f[4]
 
     def _grav_grad_P(self, R_nd, P_nd):
-        """(dg_c/dR)^T P with the J2 term, nondimensional, by central differences of the
-        vehicle_sim model (the central field is analytic in :func:`_nodal_fields`)."""
+        """(dg/dR)^T P with the J2 term, nondimensional, by central differences of the
+        vehicle_sim model (the central field is analytic in :func:`_nodal_fields`, which
+        adds the omega^2 R term's P for both)."""
         veh, sc = self.vehicle, self.sc
         out = np.empty_like(P_nd)
         h = 1e-6
@@ -355,7 +361,7 @@ class CollocationTerms:
             gp = vs_gravity.acceleration((R_nd + e) * sc.r, veh) / sc.g
             gm = vs_gravity.acceleration((R_nd - e) * sc.r, veh) / sc.g
             out[:, j] = np.einsum("ij,ij->i", (gp - gm) / (2 * h), P_nd)
-        return out + P_nd
+        return out
 
     # --- interval values (raw, unfiltered) -----------------------------------------------------
     def raw_terms(self, seg, traj, lam_nodes, coll=None, prefetch_monitor=False):
@@ -476,7 +482,7 @@ def _phase_terms(idx, kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, A
         D[r], axial, Ae = phase_drag(kind[r], A[i], pa[i], m[r], Ae1, Ae2)
         kap = lam[i] / c1 if kind[r] == PH_LIMIT else pn / m[r]
         for c in range(3):
-            pV[r, c] = -axial * (P[i, c] / pn) + N1n[i, c] / m[r] + gc[i, c]
+            pV[r, c] = aero_pv(axial, P[i, c], pn, N1n[i, c], m[r]) + gc[i, c]
             qV[r, c] = kap * gV[i, c]
             qR[r, c] = -kap * (gR[i, c] + (Ae * dpa[i]) * one_r[i, c]) + GP[i, c]
     return pV, qV, qR, D

@@ -67,7 +67,7 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
-from .segments import phase_drag
+from .segments import aero_pv, phase_drag
 from .vacuum import _forcing_point
 
 SUBSTEPS = 8          # monitor samples per interval of the solution
@@ -110,7 +110,7 @@ def _monitor_values(t, tau, m, kind, ts, Ps, A, N1n, pa, Ae1, Ae2, k):
             pn = np.sqrt(Ps[r, 0] ** 2 + Ps[r, 1] ** 2 + Ps[r, 2] ** 2)
             axial = phase_drag(kind[i], A[r], pa[r], ms[r], Ae1, Ae2)[1]
             for c in range(3):
-                pV[r, c] = -axial * (Ps[r, c] / pn) + N1n[r, c] / ms[r]
+                pV[r, c] = aero_pv(axial, Ps[r, c], pn, N1n[r, c], ms[r])
     M = np.empty(n * k)
     edges = np.empty(n * k + 1)
     ok = True

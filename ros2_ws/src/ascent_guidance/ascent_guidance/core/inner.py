@@ -58,7 +58,5 @@ def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
                       float(step_cap), int(max_halvings))
     nr = result(out, tol, max_iter)
     if nr.aux is not None:
-        zs, zc, zm, W_minus, pi = nr.aux
-        nr.aux = Trajectory(R=zs.real, V=zs.imag, P=zc.real, W=zc.imag, P_mid=zm.real,
-                            W_co_minus=W_minus if k >= 0 else None, pi=pi)
+        nr.aux = Trajectory.from_sweep(*nr.aux, k)
     return nr

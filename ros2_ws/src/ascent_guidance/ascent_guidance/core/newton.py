@@ -185,7 +185,7 @@ def result(out, tol, max_iter, detail: str = "") -> NewtonResult:
            SINGULAR: "singular Jacobian" + tail, NONFINITE_STEP: "non-finite Newton step",
            NO_DECREASE: "step-size regulation could not reduce the residual",
            ROUNDING_FLOOR: "converged (rounding floor)",
-           RESIDUAL_FAILED: "residual failed" + (tail or ": non-finite")}[status]
+           RESIDUAL_FAILED: "residual failed" + tail}[status]
     ok = status in (CONVERGED, ROUNDING_FLOOR)
     if status == RESIDUAL_FAILED:
         return NewtonResult(x, np.full(x.size, np.nan), None, 0, False, msg, hist.tolist())
@@ -203,7 +203,7 @@ def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
     """
     x = np.array(x0, dtype=float)
     f_err: list = []
-    j_err: list = []
+    stop_err: list = []          # what ended the iteration in the Jacobian or the step
     start = [True]
 
     def f(xx):
@@ -221,18 +221,16 @@ def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
         try:
             return np.asarray(jac(xx, aux), dtype=float)
         except BaseException as exc:      # ends the iteration (SINGULAR); re-raised below
-            j_err.append(exc)             # unless one of _CAUGHT
+            stop_err.append(exc)          # unless one of _CAUGHT
             raise
 
-    step_err: list = []
-    out = _python_loop((f, j, step_err), x, max_iter, tol, step_cap, max_halvings)
+    out = _python_loop((f, j, stop_err), x, max_iter, tol, step_cap, max_halvings)
     status = out[4]
     detail = ""
-    errors = j_err + step_err
-    if status == SINGULAR and errors:
-        if not isinstance(errors[-1], _CAUGHT):
-            raise errors[-1]
-        detail = str(errors[-1])
-    elif status == RESIDUAL_FAILED and f_err:
+    if status == SINGULAR and stop_err:
+        if not isinstance(stop_err[0], _CAUGHT):
+            raise stop_err[0]
+        detail = str(stop_err[0])
+    elif status == RESIDUAL_FAILED:      # RAISED: only after a caught exception
         detail = str(f_err[0])
     return result(out, tol, max_iter, detail)

@@ -410,7 +410,7 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
                                  hold_tol=opt.homotopy_hold_s / sc.t,
                                  hold_max=opt.homotopy_hold_max, ramp=opt.homotopy_ramp,
                                  x_max=opt.homotopy_x_max,
-                                 x_warm=max(opt.warm_x_max, opt.homotopy_x_max),
+                                 x_warm=opt.warm_x_max,
                                  linear=opt.collocation == "linear",
                                  simpson=opt.collocation == "simpson")
     t0 = problem.t0 / sc.t

@@ -37,6 +37,13 @@ def phase_drag(kind, A, pa, m, Ae1, Ae2):
     return D, (0.0 if kind == PH_LIMIT else D / m), Ae
 
 
+@njit
+def aero_pv(axial, p_c, pn, n_c, m):
+    """One component of the aerodynamic part of p_V (Eqs. 4, 20): -axial 1_p + N 1_n / m,
+    with ``axial`` of :func:`phase_drag`, p_c / pn the primer component, n_c = (N 1_n)_c."""
+    return -axial * (p_c / pn) + n_c / m
+
+
 _FRACTIONS: dict = {}      # n -> arange(n + 1) / n (node fractions of an equal split)
 
 

@@ -47,6 +47,12 @@ class Trajectory:
     def Q(self) -> np.ndarray:
         return -self.W
 
+    @classmethod
+    def from_sweep(cls, zs, zc, zm, W_minus, pi, k) -> "Trajectory":
+        """The trajectory of :func:`sweep`'s output (k = k_co, < 0: no cutoff ahead)."""
+        return cls(R=zs.real, V=zs.imag, P=zc.real, W=zc.imag, P_mid=zm.real,
+                   W_co_minus=W_minus if k >= 0 else None, pi=pi)
+
 
 def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory:
     """Propagate S and lambda from t0 over all nodes.
@@ -67,9 +73,7 @@ def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory
     jargs = jump_args(seg, jump)
     zc0 = np.asarray(P0, dtype=float) + 1j * np.asarray(W0, dtype=float)
     zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
-    zs, zc, zm, W_minus, pi = sweep(*_prepared(seg, coll), k, zs0, zc0, jargs, MODEL)
-    return Trajectory(R=zs.real, V=zs.imag, P=zc.real, W=zc.imag, P_mid=zm.real,
-                      W_co_minus=W_minus if k >= 0 else None, pi=pi)
+    return Trajectory.from_sweep(*sweep(*_prepared(seg, coll), k, zs0, zc0, jargs, MODEL), k)
 
 
 _NO_JUMP = (0.0, 1.0, 0.0, 1.0, 0.0, 1.0)

@@ -93,10 +93,9 @@ def _sweep(t, tau, f_l, f_m, f_r, P, P_mid, k_co, DR, DV, DP):
 
 @njit
 def _jacobian(t, tau, f, f_mid, f_end, R, V, P, W, P_mid, k, jump, model, r_fs, one_f):
-    """(Jacob of A16, d h(t_co) / d lambda_0, dS_f / d lambda_0, d lambda_f / d lambda_0,
-    dS(t_co-) / d lambda_0) for the nodal solution (R, V, P, W, P_mid); k = k_co (< 0: no
-    cutoff ahead, then the last two are zeros); ``jump`` = :attr:`.terminal.Jump.args`,
-    ``model`` = :data:`.slopes.MODEL`."""
+    """(Jacob of A16, d h(t_co) / d lambda_0) for the nodal solution (R, V, P, W, P_mid);
+    k = k_co (< 0: no cutoff ahead, then d h / d lambda_0 = 0); ``jump`` =
+    :attr:`.terminal.Jump.args`, ``model`` = :data:`.slopes.MODEL`."""
     if k >= 0:
         DR, DV, DP = jump_partials_at(R[k], V[k], P[k], jump, model)
     else:
@@ -109,7 +108,7 @@ def _jacobian(t, tau, f, f_mid, f_end, R, V, P, W, P_mid, k, jump, model, r_fs, 
         r = np.sqrt(R[k, 0] ** 2 + R[k, 1] ** 2 + R[k, 2] ** 2)
         for c in range(6):
             dh[c] = (R[k, 0] * dS_co[0, c] + R[k, 1] * dS_co[1, c] + R[k, 2] * dS_co[2, c]) / r
-    return J, dh, dS, G, dS_co
+    return J, dh
 
 
 def jacobian(seg, traj, nv, jump=None, with_cutoff=False):
