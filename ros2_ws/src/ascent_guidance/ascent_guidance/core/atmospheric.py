@@ -342,8 +342,10 @@ class CollocationTerms:
         points (``extra``), else the same compiled call on them alone (bit-identical)."""
         pre, self._prefetched = self._prefetched, None
         t_si = float(t_nd[0] * self.sc.t)
-        if (pre is not None and pre[0] == t_si and np.array_equal(pre[1], R_nd)
-                and np.array_equal(pre[2], V_nd) and np.array_equal(pre[3], P_nd)):
+        if pre is not None and pre[0] == t_si and (
+                (pre[1] is R_nd and pre[2] is V_nd and pre[3] is P_nd)    # (the same arrays)
+                or (np.array_equal(pre[1], R_nd) and np.array_equal(pre[2], V_nd)
+                    and np.array_equal(pre[3], P_nd))):
             return pre[4]      # evaluated with the nodes (nodal, ``extra``)
         f = self._fields(t_si, R_nd, V_nd, P_nd, R_nd.shape[0], 0)
         return f[0], f[1], f[4]
@@ -406,6 +408,16 @@ class CollocationTerms:
             na = self.nodal(seg.t, traj.R, traj.V, traj.P, extra=extra)
             Pall, lam_all, m_all = traj.P, lam_nodes, seg.m
 
+        if not (self.linear or simpson):
+            # the paper: piecewise constant, the average of the two nodal values (compiled)
+            a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f = _constant_terms(
+                kind, m_all, Pall, np.asarray(lam_all, dtype=float), na.A, na.pa, na.N1n, na.gc,
+                na.gradV_A, na.gradR_A, na.dpa, na.one_r, na.GP, nv.Ae1, nv.Ae2, nv.c1,
+                -1 if seg.k_a is None else seg.k_a)
+            return {"pV_l": a_p, "pV_r": a_p, "qV_l": a_v, "qV_r": a_v, "qR_l": a_r,
+                    "qR_r": a_r, "D_l": D_l, "D_r": D_r, "A_bar": A_bar, "D_a": D_a,
+                    "D_f": D_f, "PpV_f": np.array([traj.P[-1] @ na.gc[N - 1]])}
+
         def end(idx, k=kind):
             return phase_terms(nv, na, idx, k, m_all[idx], Pall, lam_all)
 
@@ -416,13 +428,10 @@ class CollocationTerms:
         (pl, vl, rl, Dl), (pr, vr, rr, Dr) = zip(*((x[:n], x[n:]) for x in both))
         if self.linear:
             ends = {"pV_l": pl, "pV_r": pr, "qV_l": vl, "qV_r": vr, "qR_l": rl, "qR_r": rr}
-        elif simpson:
+        else:      # simpson
             pm, vm, rm, _ = end(np.arange(N, N + n))
             a_p, a_v, a_r = ((pl + 4.0 * pm + pr) / 6.0, (vl + 4.0 * vm + vr) / 6.0,
                              (rl + 4.0 * rm + rr) / 6.0)
-            ends = {"pV_l": a_p, "pV_r": a_p, "qV_l": a_v, "qV_r": a_v, "qR_l": a_r, "qR_r": a_r}
-        else:      # the paper: piecewise constant, the average of the two nodal values
-            a_p, a_v, a_r = 0.5 * (pl + pr), 0.5 * (vl + vr), 0.5 * (rl + rr)
             ends = {"pV_l": a_p, "pV_r": a_p, "qV_l": a_v, "qV_r": a_v, "qR_l": a_r, "qR_r": a_r}
         out = dict(ends, **{
                "D_l": np.where(lim, 0.0, Dl), "D_r": np.where(lim, 0.0, Dr)})
@@ -486,6 +495,47 @@ def _phase_terms(idx, kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, A
             qV[r, c] = kap * gV[i, c]
             qR[r, c] = -kap * (gR[i, c] + (Ae * dpa[i]) * one_r[i, c]) + GP[i, c]
     return pV, qV, qR, D
+
+
+@njit
+def _constant_terms(kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, Ae1, Ae2, c1, k_a):
+    """The paper's piecewise-constant collocation terms of :meth:`CollocationTerms.raw_terms`
+    from the nodal models: p_V, q_V, q_R of every interval the mean of its two ends (each
+    end with the interval's thrust phase, :func:`_phase_terms`), D = A + A_e p_a at the
+    ends (0 on the limit arc), the limit arc's A_bar (mean of A + A_e1 p_a), D_a at node
+    ``k_a`` (< 0: none, 0) and D_f at t_f."""
+    n = kind.size
+    N = n + 1
+    idx = np.empty(2 * n, dtype=np.int64)
+    kk = np.empty(2 * n, dtype=np.int64)
+    for i in range(n):
+        idx[i], idx[n + i] = i, i + 1
+        kk[i], kk[n + i] = kind[i], kind[i]
+    pV, qV, qR, D = _phase_terms(idx, kk, m[idx], P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r,
+                                 GP, Ae1, Ae2, c1)
+    a_p = 0.5 * (pV[:n] + pV[n:])
+    a_v = 0.5 * (qV[:n] + qV[n:])
+    a_r = 0.5 * (qR[:n] + qR[n:])
+    D_l = np.empty(n)
+    D_r = np.empty(n)
+    n_lim = 0
+    for i in range(n):
+        lim = kind[i] == PH_LIMIT
+        D_l[i] = 0.0 if lim else D[i]
+        D_r[i] = 0.0 if lim else D[n + i]
+        n_lim += lim
+    DA = A[:N] + Ae1 * pa[:N]
+    A_bar = np.empty(n_lim)
+    j = 0
+    for i in range(n):
+        if kind[i] == PH_LIMIT:
+            A_bar[j] = 0.5 * (DA[i] + DA[i + 1])
+            j += 1
+    D_a = np.zeros(1)
+    if k_a >= 0:
+        D_a[0] = DA[k_a]
+    D_f = np.array([DA[N - 1]])
+    return a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f
 
 
 KEYS = ("pV_l", "pV_r", "qV_l", "qV_r", "qR_l", "qR_r", "D_l", "D_r", "A_bar", "D_a",

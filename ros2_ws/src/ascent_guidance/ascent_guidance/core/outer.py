@@ -42,6 +42,7 @@ Convergence aids (measured, see the tests and scripts/bench):
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -95,14 +96,34 @@ class OuterOutcome:
     newton_failed: bool = False      # ended by a failed inner Newton
 
 
-def _iterate(phase, x, seg, tr, nr):
+def _iterate(phase, x, seg, tr, nr, res_max):
     """One outer iterate for ``GuidanceResult.outer_history`` (nondimensional; references
-    to arrays the iteration created anyway, so recording costs no copies)."""
+    to arrays the iteration created anyway, so recording costs no copies; ``res_max``:
+    max |Psi| of ``nr``)."""
     return {"phase": phase, "x": float(x),
             "t_co": None if seg.t_co is None else float(seg.t_co),
             "t_a": None if seg.t_a is None else float(seg.t_a), "t_f": float(seg.t_f),
-            "newton_iterations": int(nr.iterations),
-            "residual_norm": float(np.max(np.abs(nr.residual))), "t": seg.t, "P": tr.P}
+            "newton_iterations": int(nr.iterations), "residual_norm": res_max,
+            "t": seg.t, "P": tr.P}
+
+
+@njit
+def _amax(x, y):
+    """max |x - y| over 1-D arrays (y empty: max |x|); NaN when an entry is NaN, 0.0 for
+    an empty x (the value of float(np.max(np.abs(x - y))), without the temporaries)."""
+    if y.size and y.size != x.size:
+        raise ValueError("_amax: operands of different sizes")
+    m = 0.0
+    for i in range(x.size):
+        a = abs(x[i] - y[i]) if y.size else abs(x[i])
+        if a > m or a != a:
+            m = a
+            if a != a:
+                break
+    return m
+
+
+_NO_Y = np.zeros(0)
 
 
 def inner_solve(nv, seg, R0, V0, st: OuterState, jump, max_iter, tol):
@@ -198,7 +219,8 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             msg = f"outer iteration {k}: model evaluation failed ({exc})"
             break
         n_newton += nr.iterations
-        if nr.aux is None or not np.all(np.isfinite(nr.residual)):
+        res_max = _amax(nr.residual, _NO_Y)
+        if nr.aux is None or not math.isfinite(res_max):
             msg = f"outer iteration {k}: Newton: {nr.message}"
             newton_failed = True
             break
@@ -218,9 +240,9 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             msg = msg or f"outer iteration {k}: {nr.message}"
             if terms is not None and converged and opts.get("refresh", 0.0) > 0.0:
                 _refresh_lagged(st, terms, seg, tr, lam, opts["refresh"])
-            hist.append((k, nr.iterations, float(np.max(np.abs(nr.residual))), 0.0, 0.0, 0.0, 0.0))
+            hist.append((k, nr.iterations, res_max, 0.0, 0.0, 0.0, 0.0))
             # (the gain of this update's Eq. 42 step is the refresh's, for the next update)
-            its.append(_iterate(phase, opts.get("refresh", 0.0), seg, tr, nr))
+            its.append(_iterate(phase, opts.get("refresh", 0.0), seg, tr, nr, res_max))
             break
         d_lam = dt_co = 0.0
         y = [np.zeros(0)]
@@ -229,7 +251,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             d_lam = lam[seg.k_co] - st.lam_m_co
             # Eq. 41: dt_co = (h_RL10 - h_co) / (V_co . 1_R)
             Rc, Vc = tr.R[seg.k_co], tr.V[seg.k_co]
-            rc = np.linalg.norm(Rc)
+            rc = math.sqrt(Rc.dot(Rc))          # (= np.linalg.norm)
             dt_co = (nv.h_rl10 - (rc - 1.0)) / (Vc @ Rc / rc)
             y = [np.array([st.t_co, st.lam_m_co])]
             g = [np.array([st.t_co + dt_co, lam[seg.k_co]])]
@@ -244,18 +266,17 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                 msg = f"outer iteration {k}: model evaluation failed ({exc})"
                 break
             x = terms.gain(st, k, dt_co)
-            old = st.filt if st.filt is not None else {kk: np.zeros_like(v) for kk, v in raw.items()}
-            # st.filt set by the last iteration: its packed vector is the one it came from
-            yo = filt_packed[1] if filt_packed[0] is old else pack(old)
             go = pack(raw)
-            d_coll = float(np.max(np.abs(go - yo))) if go.size else 0.0
-            coll_scale = 1.0 + float(np.max(np.abs(go))) if go.size else 1.0
+            # st.filt set by the last iteration: its packed vector is the one it came from
+            yo = (np.zeros_like(go) if st.filt is None else
+                  filt_packed[1] if filt_packed[0] is st.filt else pack(st.filt))
+            d_coll = _amax(go, yo)
+            coll_scale = 1.0 + _amax(go, _NO_Y)
             y.append(yo)
             g.append(go)
             st.raw = raw
-        hist.append((k, nr.iterations, float(np.max(np.abs(nr.residual))), dt_co, d_lam,
-                     d_coll, x))
-        its.append(_iterate(phase, 0.0 if terms is None else x, seg, tr, nr))
+        hist.append((k, nr.iterations, res_max, dt_co, d_lam, d_coll, x))
+        its.append(_iterate(phase, 0.0 if terms is None else x, seg, tr, nr, res_max))
         g_new, shift = (_node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr,
                                     opts)
                         if nr.ok and _near(dt_co, d_lam, d_coll, coll_scale, x, terms, opts,
@@ -264,7 +285,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                       and d_coll <= opts["tol_coll"] * coll_scale
                       and (terms is None or x >= terms.x_max)
                       and shift <= NODE_SHIFT_TOL * opts["tol_time"])
-        strict = float(np.max(np.abs(nr.residual))) <= opts["tol_newton"]
+        strict = res_max <= opts["tol_newton"]
         if opts.get("regrid") is not None and nr.ok and seg.ok and _near(
                 dt_co, d_lam, d_coll, coll_scale, x, terms, opts, REGRID_LOOSENESS):
             # node placement (.grid) from the nearly converged solution, then on to
@@ -366,7 +387,7 @@ def _node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr, opts):
         return None, 0.0
     # the nodes build_segments would place with g for this iterate's phases (same t_co,
     # counts, lagged D_a and A_bar, so the same phase bounds)
-    return g, float(np.max(np.abs(node_times(seg, g) - seg.t)))
+    return g, _amax(node_times(seg, g), seg.t)
 
 
 def _near(dt_co, d_lam, d_coll, coll_scale, x, terms, opts, f):
@@ -400,16 +421,27 @@ def _weights(n2: int, raw: dict | None, monitor=None) -> np.ndarray:
     lambda_m in units of 1, each collocation quantity in units of its largest magnitude,
     the node monitor M (``monitor``, monitor tracking) in units of its largest value
     / ANDERSON_MONITOR_WEIGHT."""
-    from .atmospheric import KEYS
+    from .atmospheric import KEYS, pack
     w = [np.array([100.0, 1.0])[:n2]]
     if raw is not None:
-        for k in KEYS:
-            v = np.ravel(raw[k])
-            w.append(np.full(v.size, 1.0 / (float(np.max(np.abs(v))) + 1e-12) if v.size else 1.0))
+        w.append(_block_weights(pack(raw), np.array([raw[k].size for k in KEYS], dtype=np.int64)))
     if monitor is not None and np.size(monitor):
         w.append(np.full(np.size(monitor), ANDERSON_MONITOR_WEIGHT
                          / (float(np.max(np.abs(monitor))) + 1e-300)))
     return np.concatenate(w)
+
+
+
+@njit
+def _block_weights(v, sizes):
+    """1 / (max |block| + 1e-12) over each block of v (consecutive, of the given sizes)."""
+    w = np.empty(v.size)
+    j = 0
+    for s in sizes:
+        m = _amax(v[j:j + s], _NO_Y)
+        w[j:j + s] = 1.0 / (m + 1e-12)
+        j += s
+    return w
 
 
 ANDERSON_DEPTH = 10
@@ -426,17 +458,20 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
     """Anderson (type II) acceleration of the fixed point y -> g(y) with mixing ``beta``.
 
     y+ = y + beta f - (dY + beta dF) gamma, gamma = argmin |f - dF gamma|, f = g - y; with
-    an empty memory this is the relaxed step y + beta f (the Eq. 42 filter).
+    an empty memory this is the relaxed step y + beta f (the Eq. 42 filter). ``mem``: a
+    list, empty or [iterates, residuals] (rows) of the last calls, kept up to date here.
     """
     depth = ANDERSON_DEPTH if depth is None else depth
     f = g - y
-    mem.append((y.copy(), f.copy()))
-    if len(mem) > depth + 1:
-        mem.pop(0)
-    if len(mem) < 2:
+    # the memory: [iterates, residuals] as rows, oldest first, at most depth + 1
+    if mem:
+        Ym = np.vstack((mem[0], y))[-(depth + 1):]
+        Fm = np.vstack((mem[1], f))[-(depth + 1):]
+    else:
+        Ym, Fm = y[None].copy(), f[None]
+    mem[:] = [Ym, Fm]
+    if Ym.shape[0] < 2:
         return y + beta * f
-    Ym = np.array([e[0] for e in mem])
-    Fm = np.array([e[1] for e in mem])
     out, ok = _anderson_step(Ym, Fm, y, f, beta, w)
     if not ok:
         mem.clear()

@@ -362,10 +362,13 @@ def _cold_state(problem, nv, sc, rl10_ahead, on_limit) -> OuterState:
     """Crude start: primer pitched up from the target-plane direction of motion, Q0 = 0."""
     R = problem.R0 / sc.r
     V = problem.V0 / sc.v
-    one_r = R / np.linalg.norm(R)
-    d = np.cross(one_r, nv.plane_normal)
-    d /= np.linalg.norm(d)
-    h = np.linalg.norm(R) - 1.0
+    rn = math.sqrt(R.dot(R))                         # (= np.linalg.norm; d = np.cross)
+    one_r = R / rn
+    n_ = nv.plane_normal
+    d = np.array([one_r[1] * n_[2] - one_r[2] * n_[1], one_r[2] * n_[0] - one_r[0] * n_[2],
+                  one_r[0] * n_[1] - one_r[1] * n_[0]])
+    d /= math.sqrt(d.dot(d))
+    h = rn - 1.0
     frac = min(max(h / (nv.r_fs - 1.0), 0.0), 1.0)
     th = math.radians(70.0 * (1.0 - frac) + 5.0 * frac)
     P0 = math.sin(th) * one_r + math.cos(th) * d
@@ -439,6 +442,7 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
     st = _cold_state(problem, nv, sc, rl10_ahead, on_limit)
     pre_outer = pre_newton = 0
     pre_its: list = []
+    pre_ran = False                 # st used (changed) by the x = 0 pre-phase
     equi = opt.node_grid == "equidistributed" and env.atmosphere
     monitor = (lambda seg, tr, coll: _monitor_or_none(terms, nv, seg, tr, coll)) if equi else None
     with np.errstate(all="ignore"):
@@ -463,6 +467,7 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
             o0 = dict(o, tol_time=opt.homotopy_hold_s / sc.t, tol_lambda_m=1e-3,
                       max_outer_iterations=hold_cap)
             out0 = run_outer(nv, t0, R0, V0, m0, rl10_ahead, on_limit, n_int, st, None, o0)
+            pre_ran = True
             pre_outer, pre_newton = out0.outer_iterations, out0.newton_iterations
             pre_its = out0.iterates
             if out0.newton_failed and not warm:
@@ -483,8 +488,8 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
                 o["regrid"] = monitor
         if warm:
             st = _ws.warm_state(data, problem, nv, sc, t0, m0, rl10_ahead, on_limit, terms,
-                                _cold_state(problem, nv, sc, rl10_ahead, on_limit),
-                                counts=counts)
+                                _cold_state(problem, nv, sc, rl10_ahead, on_limit)
+                                if pre_ran else st, counts=counts)
             if equi and st.grid is None and not opt.warm_inner_only:
                 o["regrid"] = monitor        # no monitor carried: place nodes as cold
         if monitor is not None and not opt.warm_inner_only:

@@ -24,6 +24,8 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
+from .equidistribution import ALPHA_FLOOR, EXPONENT, _fractions
+
 PH_BOTH, PH_SSME, PH_LIMIT = 1, 2, 3
 
 
@@ -42,9 +44,6 @@ def aero_pv(axial, p_c, pn, n_c, m):
     """One component of the aerodynamic part of p_V (Eqs. 4, 20): -axial 1_p + N 1_n / m,
     with ``axial`` of :func:`phase_drag`, p_c / pn the primer component, n_c = (N 1_n)_c."""
     return -axial * (p_c / pn) + n_c / m
-
-
-_FRACTIONS: dict = {}      # n -> arange(n + 1) / n (node fractions of an equal split)
 
 
 def allocate_intervals(n_intervals: int, durations: list[float]) -> list[int]:
@@ -94,6 +93,12 @@ class Segments:
         return self.t[:-1] + 0.5 * self.tau
 
 
+_WHY = ("", "t_co undefined", "RL10 cutoff after the axial-acceleration limit onset",
+        "RL10 cutoff before t0", "axial-acceleration limit reached at RL10 cutoff",
+        "final mass not reachable on the acceleration-limit arc")
+_NO_GRID = (np.zeros(0), np.zeros(0))
+
+
 def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
                    t_co: float | None, counts: list[int] | None, n_intervals: int,
                    D_a: float = 0.0, A_bar: np.ndarray | None = None,
@@ -104,91 +109,113 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
     is allocated from the phase durations. ``D_a`` is the lagged axial force + SSME exit
     pressure force at t_a; ``A_bar`` the lagged piecewise-constant values on the limit arc.
     ``grid``: None (equal intervals per phase) or the monitor of :mod:`.grid`, which then
-    places the nodes of phases 1 and 2 (the limit arc keeps equal intervals).
+    places the nodes of phases 1 and 2 (the limit arc keeps equal intervals). The phase
+    bounds (:func:`_bounds`) and the nodes and masses (:func:`_place`) are compiled.
     """
     T1, T2, c1, c2, a = nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar
-    ok, why = True, ""
-    phases: list[int] = []
-    bounds: list[tuple[float, float, float]] = []  # (t_start, t_end, m_start)
+    why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m = _bounds(
+        T1, T2, c1, c2, a, float(t0), float(m0), bool(rl10_on), bool(on_limit),
+        math.nan if t_co is None else float(t_co), float(D_a))
+    phases, ta, tb, ms = phases[:n_ph], ta[:n_ph], tb[:n_ph], ms[:n_ph]
+    if counts is None:
+        tau3 = c1 / a * math.log(max(m, nv.m_f * (1 + 1e-12)) / nv.m_f)
+        counts = allocate_intervals(n_intervals,
+                                    [float(x) for x in tb[:-1] - ta[:-1]] + [tau3])
+    counts = list(counts)
+    Ab = np.zeros(counts[-1]) if A_bar is None else np.asarray(A_bar, dtype=float)
+    edges, M = _NO_GRID if grid is None else grid
+    why3, tn, tau, kind, mn, mmid, f, f_end, f_mid, t_f = _place(
+        phases, ta, tb, ms, np.array(counts, dtype=np.int64), t, m, nv.m_f,
+        T1, T2, c1, c2, a, Ab, grid is not None, edges, M, ALPHA_FLOOR, EXPONENT)
+    why = why3 or why
+    both = phases[0] == PH_BOTH
+    return Segments(phases=[int(p) for p in phases], counts=counts, t=tn, kind=kind, tau=tau,
+                    m=mn, m_mid=mmid, f=f, f_end=f_end, f_mid=f_mid,
+                    k_co=counts[0] if both else None,
+                    k_a=None if on_limit else sum(counts[:-1]),
+                    t_co=t_co if both else None, t_a=None if on_limit else t_a, t_f=t_f,
+                    ok=why == 0, why=_WHY[why])
+
+
+@njit
+def _bounds(T1, T2, c1, c2, a, t0, m0, rl10_on, on_limit, t_co, D_a):
+    """The thrust phases of :func:`build_segments` for t_co (NaN: undefined): phase 1 up to
+    t_co clamped into its range, phase 2 up to t_a from its mass law and the limit onset
+    (T1 - D_a)/m(t_a) = a_bar, the limit arc (its end left to :func:`_place`); (why: the
+    last structure check that failed, an index into _WHY, 0 for none; the number of phases;
+    their ids, start and end times and start masses; t_co; t_a; the start time and mass
+    of the limit arc)."""
+    why = 0
+    phases = np.zeros(3, dtype=np.int64)
+    ta = np.zeros(3)
+    tb = np.zeros(3)
+    ms = np.zeros(3)
+    n_ph = 0
     t, m = t0, m0
     if rl10_on and not on_limit:
         mdot = T1 / c1 + T2 / c2
         # phase 1 must end before (T1+T2)/m reaches a_bar (structure guard, PAPER_NOTES 10)
         t_max = t0 + (m0 - (T1 + T2) / a) / mdot
-        if t_co is None or not np.isfinite(t_co):
-            ok, why, t_co = False, "t_co undefined", t0
+        if not np.isfinite(t_co):
+            why, t_co = 1, t0
         if t_co > t_max:
-            ok, why = False, "RL10 cutoff after the axial-acceleration limit onset"
+            why = 2
         if t_co < t0:
-            ok, why = False, "RL10 cutoff before t0"
+            why = 3
         t_co = min(max(t_co, t0), t_max)
-        phases.append(PH_BOTH)
-        bounds.append((t0, t_co, m0))
+        phases[0], ta[0], tb[0], ms[0] = PH_BOTH, t0, t_co, m0
+        n_ph = 1
         m = m0 - mdot * (t_co - t0)
         t = t_co
-    else:
-        t_co = None
+    t_a = math.nan
     if not on_limit:
         m_a = (T1 - D_a) / a
         t_a = t + (m - m_a) * c1 / T1
         if t_a <= t:
-            ok, why = False, "axial-acceleration limit reached at RL10 cutoff"
+            why = 4
             t_a = t + 1e-6
             m_a = m - T1 / c1 * 1e-6
-        phases.append(PH_SSME)
-        bounds.append((t, t_a, m))
+        phases[n_ph], ta[n_ph], tb[n_ph], ms[n_ph] = PH_SSME, t, t_a, m
+        n_ph += 1
         t, m = t_a, m_a
-    else:
-        t_a = None
-    # phase 3: on the limit
-    phases.append(PH_LIMIT)
-    if counts is None:
-        durs = [b[1] - b[0] for b in bounds]
-        tau3 = c1 / a * math.log(max(m, nv.m_f * (1 + 1e-12)) / nv.m_f)
-        counts = allocate_intervals(n_intervals, durs + [tau3])
+    phases[n_ph], ta[n_ph], ms[n_ph] = PH_LIMIT, t, m
+    n_ph += 1
+    return why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m
+
+
+@njit
+def _place(phases, ta, tb, ms, counts, t, m, m_f, T1, T2, c1, c2, a, Ab, with_grid, edges, M,
+           floor, exponent):
+    """The limit arc's equal interval length from the final mass (Eqs. 11, 40), the node
+    fractions of every phase (:func:`_phase_fractions`) and :func:`_fill`; (why: 5 when the
+    final mass is not reachable, else 0; _fill's arrays; t_f)."""
     n3 = counts[-1]
-    Ab = np.zeros(n3) if A_bar is None else np.asarray(A_bar, dtype=float)
-    tau3, ok3 = _limit_arc_duration(m, nv.m_f, a, c1, Ab)
-    if not ok3:
-        ok, why = False, "final mass not reachable on the acceleration-limit arc"
-    bounds.append((t, t + tau3 * n3, m))
+    tau3, ok3 = _limit_arc_duration(m, m_f, a, c1, Ab)
     t_f = t + tau3 * n3
-
-    # node times, masses, thrust accelerations (equal intervals per phase, or graded)
-    fr = np.concatenate([_phase_fractions(ph, ta, tb, n, grid)
-                         for ph, (ta, tb, _), n in zip(phases, bounds, counts)])
-    tn, tau, kind, mn, mmid, f, f_end, f_mid = _fill(
-        np.array(phases, dtype=np.int64), np.array([b[0] for b in bounds], dtype=float),
-        np.array([b[1] for b in bounds], dtype=float),
-        np.array([b[2] for b in bounds], dtype=float), np.array(counts, dtype=np.int64), fr,
-        float(t_f), T1, T2, c1, c2, a, Ab)
-    k_co = counts[0] if phases[0] == PH_BOTH else None
-    if t_a is not None:
-        k_a = sum(c for p, c in zip(phases, counts) if p != PH_LIMIT)
-    else:
-        k_a = None
-    return Segments(phases=phases, counts=list(counts), t=tn, kind=kind, tau=tau, m=mn,
-                    m_mid=mmid, f=f, f_end=f_end, f_mid=f_mid, k_co=k_co, k_a=k_a,
-                    t_co=t_co, t_a=t_a, t_f=t_f, ok=ok, why=why)
+    tb = tb.copy()
+    tb[-1] = t_f
+    fr = np.empty(np.sum(counts) + counts.size)
+    j = 0
+    for p in range(phases.size):
+        n = counts[p]
+        fr[j:j + n + 1] = _phase_fractions(phases[p], ta[p], tb[p], n, with_grid, edges, M,
+                                           floor, exponent)
+        j += n + 1
+    tn, tau, kind, mn, mmid, f, f_end, f_mid = _fill(phases, ta, tb, ms, counts, fr, t_f,
+                                                     T1, T2, c1, c2, a, Ab)
+    return (0 if ok3 else 5), tn, tau, kind, mn, mmid, f, f_end, f_mid, t_f
 
 
-def _phase_fractions(ph: int, ta: float, tb: float, n: int, grid) -> np.ndarray:
-    """Node fractions (n+1,) of one phase [ta, tb]: placed by the monitor ``grid`` (phases 1
-    and 2), equal intervals otherwise."""
-    fr = None
-    if grid is not None and ph != PH_LIMIT:
-        from .grid import fractions
-        fr = fractions(grid, ta, tb, n)
-    if fr is None:
-        fr = _FRACTIONS.get(n)
-    if fr is None:
-        fr = _FRACTIONS.setdefault(n, np.arange(n + 1) / n)
-    return fr
-
-
-def _phase_nodes(ph: int, ta: float, tb: float, n: int, grid) -> np.ndarray:
-    """Node times (n+1,) of one phase [ta, tb] (:func:`_phase_fractions`)."""
-    return _times(float(ta), float(tb), _phase_fractions(ph, ta, tb, n, grid))
+@njit
+def _phase_fractions(ph, ta, tb, n, with_grid, edges, M, floor, exponent):
+    """Node fractions (n+1,) of one phase [ta, tb]: placed by the monitor (edges, M) in
+    phases 1 and 2 when ``with_grid`` (:func:`.equidistribution.fractions`), equal
+    intervals otherwise (and where that is degenerate)."""
+    if with_grid and ph != PH_LIMIT and n >= 2 and tb > ta:
+        fr = _fractions(edges, M, ta, tb, n, floor, exponent)
+        if fr.size:
+            return fr
+    return np.arange(n + 1) / n
 
 
 @njit
@@ -248,11 +275,22 @@ def node_times(seg: Segments, grid) -> np.ndarray:
     """The node times :func:`build_segments` would place with the monitor ``grid`` for the
     same phases, bounds and counts as ``seg`` (only the nodes of phases 1 and 2 depend on
     the grid; bit for bit those of a rebuilt Segments, without recomputing the rest)."""
-    tn = seg.t.copy()
+    edges, M = _NO_GRID if grid is None else grid
+    return _node_times(seg.t, np.array(seg.phases, dtype=np.int64),
+                       np.array(seg.counts, dtype=np.int64), grid is not None, edges, M,
+                       ALPHA_FLOOR, EXPONENT)
+
+
+@njit
+def _node_times(t, phases, counts, with_grid, edges, M, floor, exponent):
+    """:func:`node_times` on arrays."""
+    tn = t.copy()
     j = 0
-    for ph, n in zip(seg.phases, seg.counts):
-        if ph != PH_LIMIT:
-            tn[j:j + n + 1] = _phase_nodes(ph, float(seg.t[j]), float(seg.t[j + n]), n, grid)
+    for p in range(phases.size):
+        n = counts[p]
+        if phases[p] != PH_LIMIT:
+            tn[j:j + n + 1] = _times(t[j], t[j + n], _phase_fractions(
+                phases[p], t[j], t[j + n], n, with_grid, edges, M, floor, exponent))
         j += n
     return tn
 

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 from .atmospheric import INTERVAL_KEYS, KEYS, apply_filtered
 from .errors import GuidanceInputError
 from .segments import PH_LIMIT, build_segments
@@ -129,15 +131,31 @@ def from_any(ws, sc) -> dict:
 
 
 def _map_intervals(tn_old, kind_old, t_mid_new, kind_new):
-    """Index of the previous interval used for each new interval (same phase)."""
-    mid_old = 0.5 * (tn_old[:-1] + tn_old[1:])
-    idx = np.full(t_mid_new.size, -1)
-    for i, (tm, k) in enumerate(zip(t_mid_new, kind_new)):
-        cand = np.nonzero(kind_old == k)[0]
-        if cand.size == 0:
-            continue
-        inside = cand[(tn_old[cand] <= tm) & (tn_old[cand + 1] >= tm)]
-        idx[i] = inside[0] if inside.size else cand[np.argmin(np.abs(mid_old[cand] - tm))]
+    """Index of the previous interval used for each new interval (same phase): the one
+    containing the new midpoint (the first such), else the one with the nearest midpoint
+    (the first of equals); -1 when the previous solution has no interval of that phase."""
+    return _map_kernel(np.asarray(tn_old, dtype=float), np.asarray(kind_old, dtype=np.int64),
+                       np.asarray(t_mid_new, dtype=float), np.asarray(kind_new, dtype=np.int64))
+
+
+@njit
+def _map_kernel(tn_old, kind_old, t_mid_new, kind_new):
+    """:func:`_map_intervals` on arrays."""
+    idx = np.full(t_mid_new.size, -1, dtype=np.int64)
+    for i in range(t_mid_new.size):
+        tm = t_mid_new[i]
+        inside = -1
+        near = -1
+        best = np.inf
+        for c in range(kind_old.size):
+            if kind_old[c] != kind_new[i]:
+                continue
+            if inside < 0 and tn_old[c] <= tm and tn_old[c + 1] >= tm:
+                inside = c
+            d = abs(0.5 * (tn_old[c] + tn_old[c + 1]) - tm)
+            if near < 0 or d < best:
+                near, best = c, d
+        idx[i] = inside if inside >= 0 else near
     return idx
 
 
