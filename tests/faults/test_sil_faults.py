@@ -103,11 +103,15 @@ def test_guidance_restart_in_flight(campaign):
     t_kill = rows["guidance_sigkill_restart"]["observed"]["killed_at_t_s"]
     assert 60.0 <= t_kill < 70.0
     assert "restarted in flight" in _guidance_log(campaign, "restart", "guidance_restarted")
-    # the restarted process's solutions (its ids count from 1 again; the old process may
-    # publish its solve at the kill's time step before the signal arrives)
+    # the restarted process's solutions (its ids count from 1 again). t_kill is the sim time
+    # the fly driver's monitor had seen when it sent the signal; under CPU load it sees
+    # /vehicle/state late, so the old process may have solved later steps before the signal
+    # arrived (measured in a full suite run: signal at 61.1 s by the monitor, the old
+    # process's last solve at t0 = 70 s). What must hold: the old process published nothing
+    # after the new one started, and the new one starts from the state after the kill
     after = fl.solutions_after_restart(log)
     before = fl.solutions(log)[:len(fl.solutions(log)) - len(after)]
-    assert before and all(s["t0"] <= t_kill + 1e-6 for s in before)
+    assert before and after and max(s["t0"] for s in before) < after[0]["t0"]
     assert after[0]["id"] == 1 and after[0]["success"]          # cold solve, converged
     assert after[0]["t0"] >= t_kill - 1e-6
     assert all(s["success"] for s in after)

@@ -180,12 +180,15 @@ def result(out, tol, max_iter, detail: str = "") -> NewtonResult:
     exception behind a failed residual or Jacobian, if known)."""
     x, F, aux, its, status, nF, hist = out
     tail = f": {detail}" if detail else ""
-    msg = {CONVERGED: "converged",
-           CAP: f"iteration cap {max_iter} reached, residual {nF:.3e} > tol {tol:.1e}",
-           SINGULAR: "singular Jacobian" + tail, NONFINITE_STEP: "non-finite Newton step",
-           NO_DECREASE: "step-size regulation could not reduce the residual",
-           ROUNDING_FLOOR: "converged (rounding floor)",
-           RESIDUAL_FAILED: "residual failed" + tail}[status]
+    if status == CONVERGED:
+        msg = "converged"
+    elif status == CAP:
+        msg = f"iteration cap {max_iter} reached, residual {nF:.3e} > tol {tol:.1e}"
+    else:
+        msg = {SINGULAR: "singular Jacobian" + tail, NONFINITE_STEP: "non-finite Newton step",
+               NO_DECREASE: "step-size regulation could not reduce the residual",
+               ROUNDING_FLOOR: "converged (rounding floor)",
+               RESIDUAL_FAILED: "residual failed" + tail}[status]
     ok = status in (CONVERGED, ROUNDING_FLOOR)
     if status == RESIDUAL_FAILED:
         return NewtonResult(x, np.full(x.size, np.nan), None, 0, False, msg, hist.tolist())

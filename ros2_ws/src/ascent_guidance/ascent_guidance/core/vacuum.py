@@ -193,7 +193,6 @@ def _sweep_states(E, Em, cl, cm, cr, pv_inc, k, pi, zs0, zs_co, zc, zm, un, um, 
     return zs
 
 
-_NONE = np.zeros((0, 3), dtype=complex)
 _NONE_R = np.zeros((0, 3))
 
 
@@ -205,11 +204,13 @@ def _prepared(seg: Segments, coll):
     if c is not None and c[0] is coll:
         return c[1]
     if coll is None:
-        pl = pr = _NONE_R
-        ql = qr = _NONE
+        pl = pr = qvl = qvr = qrl = qrr = _NONE_R
+    elif len(coll) == 3:
+        pl, qvl, qrl = coll
+        pr, qvr, qrr = coll
     else:
-        pl, pr, ql, qr = _split_coll(coll)
-    out = _prepare(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, pl, pr, ql, qr,
+        pl, pr, qvl, qvr, qrl, qrr = coll
+    out = _prepare(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, pl, pr, qvl, qvr, qrl, qrr,
                    coll is not None)
     seg._prep = (coll, out)
     return out
@@ -223,11 +224,11 @@ def _K(s, e):
 
 
 @njit
-def _prepare(t, tau, f, f_mid, f_end, pl, pr, ql, qr, with_coll):
+def _prepare(t, tau, f, f_mid, f_end, pl, pr, qvl, qvr, qrl, qrr, with_coll):
     """Rotations E = exp(i (t - t0)) at the nodes and midpoints, the Simpson weights x f x E
     of the interval ends and midpoints (Eq. 33), and with collocation terms (``with_coll``;
     p_l, p_r, q_l = q_V + i q_R at the left and right ends, constant or linear in the
-    interval) the forcing of Eq. 36 in closed form at the nodes and midpoints,
+    interval; q = q_V + i q_R formed here) the forcing of Eq. 36 in closed form at the nodes and midpoints,
     z(t_i + s) = e^{-is} z_i + q_l (1 - e^{-is})/i + (q_r - q_l)/tau K(s), accumulated in the
     rotating frame, and Gamma_p p of Eqs. 35, 38 for p linear in the interval,
     p_l (1 - e^{-i tau}) + i (p_r - p_l)/tau K(tau) (empty arrays without terms)."""
@@ -260,22 +261,13 @@ def _prepare(t, tau, f, f_mid, f_end, pl, pr, ql, qr, with_coll):
         Kf = _K(tau[i], ef) / tau[i]
         Kh = _K(0.5 * tau[i], eh) / tau[i]
         for j in range(3):
-            dq = qr[i, j] - ql[i, j]
-            acc[j] += E[i + 1] * (ql[i, j] * ((1.0 - ef) / 1j) + dq * Kf)
+            ql = qvl[i, j] + 1j * qrl[i, j]
+            dq = (qvr[i, j] + 1j * qrr[i, j]) - ql
+            acc[j] += E[i + 1] * (ql * ((1.0 - ef) / 1j) + dq * Kf)
             Cn[i + 1, j] = acc[j] / E[i + 1]
-            Cm[i, j] = eh * Cn[i, j] + ql[i, j] * ((1.0 - eh) / 1j) + dq * Kh
+            Cm[i, j] = eh * Cn[i, j] + ql * ((1.0 - eh) / 1j) + dq * Kh
             pv_inc[i, j] = E[i + 1] * (pl[i, j] * (1.0 - ef) + 1j * (pr[i, j] - pl[i, j]) * Kf)
     return E, Em, Cn, Cm, cl, cm, cr, pv_inc
-
-
-def _split_coll(coll):
-    """(p_l, p_r, q_l, q_r) complex-free/complex forms of a constant or linear collocation."""
-    if len(coll) == 3:
-        pv, qv, qr = coll
-        q = qv + 1j * qr
-        return pv, pv, q, q
-    pvl, pvr, qvl, qvr, qrl, qrr = coll
-    return pvl, pvr, qvl + 1j * qrl, qvr + 1j * qrr
 
 
 def forcing(ql, qr, d, tau, e):

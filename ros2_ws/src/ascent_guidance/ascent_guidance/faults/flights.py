@@ -118,7 +118,10 @@ def solutions(log) -> list[dict]:
 def solutions_after_restart(log) -> list[dict]:
     """The solutions of a guidance process restarted in flight: those after the last reset of
     the solution ids (a new process counts from 1 again). Not "t0 after the kill": the old
-    process may publish its solve of the kill's very time step before the signal arrives."""
+    process may publish its solve of the kill's very time step before the signal arrives,
+    and under CPU load the monitor that triggers the kill sees /vehicle/state late (the old
+    process then solves later steps too; measured: the signal sent at 61.1 s by the
+    monitor's clock, the old process's last solve at t0 = 70 s)."""
     sols = solutions(log)
     k = max((i for i in range(1, len(sols)) if sols[i]["id"] <= sols[i - 1]["id"]), default=None)
     return [] if k is None else sols[k:]
