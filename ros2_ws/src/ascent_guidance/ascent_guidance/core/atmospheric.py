@@ -109,8 +109,9 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g_in, gP_in, grav, atmos, n_req, n_g
     Jacobian at the first rows (no rows: none); ``grav`` 0 no gravity compensation
     ('linear'), 1 inverse square, 2 the given gravity ``g_in`` [m/s^2] and nondimensional
     (dg/dR)^T P ``gP_in`` (J2); both get the omega^2 R terms of Eq. 4 here; ``atmos`` False:
-    gravity terms only. Only the first ``n_grad`` rows get the gravity terms (the others,
-    the monitor's points, need the forces alone: zeros there).
+    gravity terms only. Only the first ``n_grad`` rows get the gravity terms, the
+    pressure slope and the drag gradients (the others, the monitor's points, need the
+    forces A, N 1_n, p_a alone: zeros there).
     status: 0 ok; 1 a non-finite input or R = 0 (bad = 0, 1, 2 for R, V, P); 2 a zero
     costate (no body axis); 3 a point below the US76 floor (bad = its altitude [m]); each
     among the first ``n_req`` rows; 4 one of these after them (those rows' fields are then
@@ -191,18 +192,22 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g_in, gP_in, grav, atmos, n_req, n_g
             if i < n_req:
                 return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 3, out[0, i]
             status = 4
-    drho = out[4].copy()
-    dp = out[5].copy()
-    da = out[6].copy()
-    for i in range(n):
+    # the slopes and the drag gradients at the first n_grad rows only (the others need
+    # the forces alone)
+    ng = min(n_grad, n)
+    drho = out[4, :ng].copy()
+    dp = out[5, :ng].copy()
+    da = out[6, :ng].copy()
+    for i in range(ng):
         if out[0, i] >= H_FLOOR:
             drho[i], dp[i], da[i] = blend_point(out[0, i], drho[i], dp[i], da[i], kinks,
                                                 blend, lefts, widths, coef, ceil)
-    Vr = np.empty((n, 3))
-    for i in range(n):
+    Vr = np.empty((ng, 3))
+    for i in range(ng):
         Vr[i, 0], Vr[i, 1], Vr[i, 2] = out[22, i], out[23, i], out[24, i]
-    g_u, g_R = _drag_gradients(Vr, b, one_r, out[19], out[21], out[20], out[8], out[12],
-                               out[11], out[13], out[1], out[3], drho, da, om, S)
+    g_u, g_R = _drag_gradients(Vr, b[:ng], one_r[:ng], out[19, :ng], out[21, :ng],
+                               out[20, :ng], out[8, :ng], out[12, :ng], out[11, :ng],
+                               out[13, :ng], out[1, :ng], out[3, :ng], drho, da, om, S)
     if Jw.shape[0]:
         for i in range(Jw.shape[0]):
             for j in range(3):
@@ -214,11 +219,13 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g_in, gP_in, grav, atmos, n_req, n_g
         A[i] = out[14, i] / W_s
         Nw = out[15, i] / W_s
         pa[i] = out[2, i]           # SI here, nondimensional in the caller (Scales.pressure)
-        dpa[i] = dp[i]
         for c in range(3):
             N1n[i, c] = Nw * out[16 + c, i]
-            gV[i, c] = g_u[i, c] * v_s / W_s
-            gR[i, c] = g_R[i, c] * r_s / W_s
+        if i < ng:
+            dpa[i] = dp[i]
+            for c in range(3):
+                gV[i, c] = g_u[i, c] * v_s / W_s
+                gR[i, c] = g_R[i, c] * r_s / W_s
     return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, status, 0.0
 
 
@@ -293,8 +300,9 @@ class CollocationTerms:
         """The compiled nodal models (:func:`_nodal_fields`) at the points: (A, N 1_n,
         dA/dV, dA/dR, p_a, dp_a/dh, g_c, (dg_c/dR)^T P, 1_R, whether the points after the
         first ``n_req`` are inside the models' ranges too); raises a ValueError naming the
-        field when one of the first ``n_req`` is not. The wind Jacobian and the gravity
-        terms only for the first ``n_grad`` points (zeros for the others)."""
+        field when one of the first ``n_req`` is not. The wind Jacobian, the gravity
+        terms, dp_a/dh and the drag gradients only for the first ``n_grad`` points (zeros
+        for the others)."""
         sc, veh = self.sc, self.vehicle
         R_nd, V_nd, P_nd = (np.ascontiguousarray(a, dtype=float) for a in (R_nd, V_nd, P_nd))
         Vw, Jw = _EMPTY3, _EMPTY33

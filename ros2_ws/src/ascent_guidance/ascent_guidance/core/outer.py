@@ -313,10 +313,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             newton_failed = True
             break
         # next iterate: Anderson on the whole outer vector (plain filter during the ramp)
-        yv, gv = np.concatenate(y), np.concatenate(g)
-        beta = np.ones_like(yv)
         n2 = y[0].size
-        beta[n2:] = x
         full = terms is None or x >= terms.x_max or x == 0.0
         mode = ("full" if x > 0 else "times") if full else None
         nM = 0
@@ -324,12 +321,17 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             # the node monitor extrapolated with the rest (ANDERSON_MONITOR_WEIGHT); the
             # edges are those of this iterate's sample
             nM = np.size(g_new[1])
-            yv = np.concatenate([yv, np.asarray(st.grid[1], dtype=float)])
-            gv = np.concatenate([gv, np.asarray(g_new[1], dtype=float)])
-            beta = np.concatenate([beta, np.ones(nM)])
+            y.append(np.asarray(st.grid[1], dtype=float))
+            g.append(np.asarray(g_new[1], dtype=float))
             mode = "full+monitor"
         elif track_M:
             st.grid = g_new
+        yv, gv = np.concatenate(y), np.concatenate(g)
+        # mixing: 1 for t_co, lambda_m (the full Eq. 41 step) and the monitor, x for the rest
+        beta = np.full(yv.size, float(x))
+        beta[:n2] = 1.0
+        if nM:
+            beta[yv.size - nM:] = 1.0
         if not opts["accelerate"] or mode is None or mode != acc_mode:
             acc.clear()
         acc_mode = mode
@@ -465,8 +467,8 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
     f = g - y
     # the memory: [iterates, residuals] as rows, oldest first, at most depth + 1
     if mem:
-        Ym = np.vstack((mem[0], y))[-(depth + 1):]
-        Fm = np.vstack((mem[1], f))[-(depth + 1):]
+        Ym = np.concatenate((mem[0], y[None]))[-(depth + 1):]
+        Fm = np.concatenate((mem[1], f[None]))[-(depth + 1):]
     else:
         Ym, Fm = y[None].copy(), f[None]
     mem[:] = [Ym, Fm]

@@ -129,7 +129,7 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
         T1, T2, c1, c2, a, Ab, grid is not None, edges, M, ALPHA_FLOOR, EXPONENT)
     why = why3 or why
     both = phases[0] == PH_BOTH
-    return Segments(phases=[int(p) for p in phases], counts=counts, t=tn, kind=kind, tau=tau,
+    return Segments(phases=phases.tolist(), counts=counts, t=tn, kind=kind, tau=tau,
                     m=mn, m_mid=mmid, f=f, f_end=f_end, f_mid=f_mid,
                     k_co=counts[0] if both else None,
                     k_a=None if on_limit else sum(counts[:-1]),
