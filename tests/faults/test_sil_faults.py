@@ -106,14 +106,22 @@ def test_guidance_restart_in_flight(campaign):
     # the restarted process's solutions (its ids count from 1 again). t_kill is the sim time
     # the fly driver's monitor had seen when it sent the signal; under CPU load it sees
     # /vehicle/state late, so the old process may have solved later steps before the signal
-    # arrived (measured in a full suite run: signal at 61.1 s by the monitor, the old
-    # process's last solve at t0 = 70 s). What must hold: the old process published nothing
-    # after the new one started, and the new one starts from the state after the kill
+    # arrived (measured in a full suite run: signal at 61.1 s by the monitor's clock, the old
+    # process's last solve at t0 = 70 s, the restart resumed at 76 s). The bounds below
+    # come from the lockstep protocol instead: the simulator waits at the first due time
+    # (every 1 s) guidance has not acked, so the old process's last re-solve t_old (every
+    # 10 s) is at most 10 s before the time t_res the new process resumes at, whatever the
+    # load; and the monitor sees no state the old process has not let through
     after = fl.solutions_after_restart(log)
     before = fl.solutions(log)[:len(fl.solutions(log)) - len(after)]
-    assert before and after and max(s["t0"] for s in before) < after[0]["t0"]
+    assert before and after
+    t_res = fl.resumed_at(_guidance_log(campaign, "restart", "guidance_restarted").splitlines())
+    t_old = max(s["t0"] for s in before)
+    assert t_res is not None and t_old <= t_res + 1e-3      # old solves precede the resume
+    assert t_res - t_old <= 10.0 + 1e-3                      # no re-solve cycle lost
+    assert t_old >= t_kill - 10.0 - 1e-6                     # the old process lived to the signal
+    assert t_res - 1e-3 <= after[0]["t0"] <= t_res + 1.0 + 1e-3   # cold solve at the resume
     assert after[0]["id"] == 1 and after[0]["success"]          # cold solve, converged
-    assert after[0]["t0"] >= t_kill - 1e-6
     assert all(s["success"] for s in after)
     t, m = fl.commands(log)
     assert set(m[t > after[0]["t0"] + 0.5].tolist()) <= {0, 4}  # CLOSED_LOOP / TERMINAL_HOLD

@@ -41,3 +41,19 @@ def test_node_times_equal_rebuilt_segments(rl10_on, on_limit):
     else:
         assert np.array_equal(got, seg.t)
     assert np.array_equal(node_times(seg, g1), seg.t)
+
+
+@pytest.mark.parametrize("size", [0, 2, 9])
+def test_a_bar_of_the_wrong_size_is_reported_not_read_past_its_end(size):
+    """The limit arc's mass law (Eq. 40) takes one A_bar per interval: another size ends the
+    phase structure (ok False, why naming A_bar) with finite nodes and masses, the arc
+    computed as in vacuum (A_bar = 0), instead of reading memory past the array's end."""
+    veh, sc, nv = fx.units()
+    _, _, m0 = veh.initial_state()
+    m = 0.5 * (m0 / sc.m + nv.m_f)
+    ref = build_segments(nv, 0.01, m, False, True, None, None, 11)
+    assert ref.ok and ref.counts == [11]
+    seg = build_segments(nv, 0.01, m, False, True, None, None, 11, A_bar=np.full(size, 1e-3))
+    assert not seg.ok and seg.why.startswith(f"A_bar: {size} values for the 11 intervals")
+    assert np.array_equal(seg.t, ref.t) and np.array_equal(seg.m, ref.m)
+    assert np.all(np.isfinite(seg.m_mid)) and np.array_equal(seg.m_mid, ref.m_mid)

@@ -441,18 +441,10 @@ class CollocationTerms:
             a_p, a_v, a_r = ((pl + 4.0 * pm + pr) / 6.0, (vl + 4.0 * vm + vr) / 6.0,
                              (rl + 4.0 * rm + rr) / 6.0)
             ends = {"pV_l": a_p, "pV_r": a_p, "qV_l": a_v, "qV_r": a_v, "qR_l": a_r, "qR_r": a_r}
-        out = dict(ends, **{
-               "D_l": np.where(lim, 0.0, Dl), "D_r": np.where(lim, 0.0, Dr)})
-        DA = na.A[:N] + nv.Ae1 * na.pa[:N]
-        if simpson:
-            DAm = na.A[N:] + nv.Ae1 * na.pa[N:]
-            out["A_bar"] = ((DA[:-1] + 4.0 * DAm + DA[1:]) / 6.0)[lim]
-        else:
-            out["A_bar"] = 0.5 * (DA[:-1] + DA[1:])[lim]
-        out["D_a"] = np.array([DA[seg.k_a]]) if seg.k_a is not None else np.zeros(1)
-        out["D_f"] = np.array([DA[-1]])
-        out["PpV_f"] = np.array([traj.P[-1] @ na.gc[N - 1]])
-        return out
+        D_l, D_r, A_bar, D_a, D_f = _mass_law_data(kind, Dl, Dr, na.A, na.pa, nv.Ae1,
+                                                   -1 if seg.k_a is None else seg.k_a, simpson)
+        return dict(ends, D_l=D_l, D_r=D_r, A_bar=A_bar, D_a=D_a, D_f=D_f,
+                    PpV_f=np.array([traj.P[-1] @ na.gc[N - 1]]))
 
     # --- homotopy gain of Eq. 42 ---------------------------------------------------------
     def gain(self, st, k, dt_co):
@@ -509,11 +501,9 @@ def _phase_terms(idx, kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, A
 def _constant_terms(kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, Ae1, Ae2, c1, k_a):
     """The paper's piecewise-constant collocation terms of :meth:`CollocationTerms.raw_terms`
     from the nodal models: p_V, q_V, q_R of every interval the mean of its two ends (each
-    end with the interval's thrust phase, :func:`_phase_terms`), D = A + A_e p_a at the
-    ends (0 on the limit arc), the limit arc's A_bar (mean of A + A_e1 p_a), D_a at node
-    ``k_a`` (< 0: none, 0) and D_f at t_f."""
+    end with the interval's thrust phase, :func:`_phase_terms`) and the mass-law data of
+    :func:`_mass_law_data`."""
     n = kind.size
-    N = n + 1
     idx = np.empty(2 * n, dtype=np.int64)
     kk = np.empty(2 * n, dtype=np.int64)
     for i in range(n):
@@ -524,26 +514,42 @@ def _constant_terms(kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, Ae1
     a_p = 0.5 * (pV[:n] + pV[n:])
     a_v = 0.5 * (qV[:n] + qV[n:])
     a_r = 0.5 * (qR[:n] + qR[n:])
+    D_l, D_r, A_bar, D_a, D_f = _mass_law_data(kind, D[:n], D[n:], A, pa, Ae1, k_a, False)
+    return a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f
+
+
+@njit
+def _mass_law_data(kind, Dl, Dr, A, pa, Ae1, k_a, simpson):
+    """The lagged data of the mass law (Eqs. 29-40, :func:`.terminal.lambda_m_nodes`) from
+    the nodal models: D = A + A_e p_a at the interval ends ``Dl``, ``Dr`` (0 on the limit
+    arc), the limit arc's A_bar = the mean of D_A = A + A_e1 p_a over each of its intervals
+    (two-node mean; Simpson with the midpoint values at rows N.. of A, pa when ``simpson``),
+    D_a = D_A at node ``k_a`` (< 0: none, 0) and D_f = D_A at t_f."""
+    n = kind.size
+    N = n + 1
     D_l = np.empty(n)
     D_r = np.empty(n)
     n_lim = 0
     for i in range(n):
         lim = kind[i] == PH_LIMIT
-        D_l[i] = 0.0 if lim else D[i]
-        D_r[i] = 0.0 if lim else D[n + i]
+        D_l[i] = 0.0 if lim else Dl[i]
+        D_r[i] = 0.0 if lim else Dr[i]
         n_lim += lim
     DA = A[:N] + Ae1 * pa[:N]
     A_bar = np.empty(n_lim)
     j = 0
     for i in range(n):
         if kind[i] == PH_LIMIT:
-            A_bar[j] = 0.5 * (DA[i] + DA[i + 1])
+            if simpson:
+                A_bar[j] = (DA[i] + 4.0 * (A[N + i] + Ae1 * pa[N + i]) + DA[i + 1]) / 6.0
+            else:
+                A_bar[j] = 0.5 * (DA[i] + DA[i + 1])
             j += 1
     D_a = np.zeros(1)
     if k_a >= 0:
         D_a[0] = DA[k_a]
     D_f = np.array([DA[N - 1]])
-    return a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f
+    return D_l, D_r, A_bar, D_a, D_f
 
 
 KEYS = ("pV_l", "pV_r", "qV_l", "qV_r", "qR_l", "qR_r", "D_l", "D_r", "A_bar", "D_a",

@@ -1,8 +1,9 @@
 """Equidistribution of the node-placement monitor of :mod:`.grid` (not in the paper): the
 node fractions of one thrust phase with equal integrals of the density
-rho = (M + ALPHA_FLOOR <M>)^EXPONENT between nodes. Its own module because both the
-monitor (:mod:`.grid`) and the node placement of :func:`.segments.build_segments` (compiled)
-use it, and :mod:`.grid` builds on :mod:`.segments`.
+rho = (M + ALPHA_FLOOR <M>)^EXPONENT between nodes. The compiled node placement of
+:func:`.segments.build_segments` calls :func:`_fractions`; :mod:`.grid` (which builds on
+:mod:`.segments`, hence this module of its own) re-exports :func:`fractions` and the
+constants.
 """
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ EXPONENT = 1.0 / 3.0  # rho ~ M^(1/3)
 def fractions(grid, ta: float, tb: float, n: int):
     """Node fractions (n+1,) of [ta, tb] with equal integrals of rho between nodes (M
     extended as a constant outside its range); None (equal split) when degenerate."""
-    if grid is None or n < 2 or not tb > ta:
+    if grid is None:
         return None
     fr = _fractions(grid[0], grid[1], float(ta), float(tb), n, ALPHA_FLOOR, EXPONENT)
     return fr if fr.size else None
@@ -25,7 +26,10 @@ def fractions(grid, ta: float, tb: float, n: int):
 
 @njit
 def _fractions(edges, M, ta, tb, n, floor, exponent):
-    """:func:`fractions` on the monitor (edges, M); an empty array when degenerate."""
+    """:func:`fractions` on the monitor (edges, M); an empty array when degenerate (fewer
+    than 2 intervals, an empty phase, no monitor mass in it)."""
+    if n < 2 or not tb > ta:
+        return np.empty(0)
     # edges strictly increasing (sample_monitor): the edges inside (ta, tb) are a slice
     i0 = np.searchsorted(edges, ta, side="right")
     i1 = np.searchsorted(edges, tb, side="right")

@@ -109,13 +109,13 @@ def _iterate(phase, x, seg, tr, nr, res_max):
 
 @njit
 def _amax(x, y):
-    """max |x - y| over 1-D arrays (y empty: max |x|); NaN when an entry is NaN, 0.0 for
-    an empty x (the value of float(np.max(np.abs(x - y))), without the temporaries)."""
-    if y.size and y.size != x.size:
+    """max |x - y| over 1-D arrays of one size (NaN when an entry is NaN, 0.0 when empty):
+    the value of float(np.max(np.abs(x - y))) without the temporaries."""
+    if y.size != x.size:
         raise ValueError("_amax: operands of different sizes")
     m = 0.0
     for i in range(x.size):
-        a = abs(x[i] - y[i]) if y.size else abs(x[i])
+        a = abs(x[i] - y[i])
         if a > m or a != a:
             m = a
             if a != a:
@@ -123,7 +123,19 @@ def _amax(x, y):
     return m
 
 
-_NO_Y = np.zeros(0)
+@njit
+def _amax1(x):
+    """max |x| over a 1-D array (NaN when an entry is NaN, 0.0 when empty)."""
+    m = 0.0
+    for i in range(x.size):
+        a = abs(x[i])
+        if a > m or a != a:
+            m = a
+            if a != a:
+                break
+    return m
+
+
 
 
 def inner_solve(nv, seg, R0, V0, st: OuterState, jump, max_iter, tol):
@@ -219,7 +231,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             msg = f"outer iteration {k}: model evaluation failed ({exc})"
             break
         n_newton += nr.iterations
-        res_max = _amax(nr.residual, _NO_Y)
+        res_max = _amax1(nr.residual)
         if nr.aux is None or not math.isfinite(res_max):
             msg = f"outer iteration {k}: Newton: {nr.message}"
             newton_failed = True
@@ -271,7 +283,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             yo = (np.zeros_like(go) if st.filt is None else
                   filt_packed[1] if filt_packed[0] is st.filt else pack(st.filt))
             d_coll = _amax(go, yo)
-            coll_scale = 1.0 + _amax(go, _NO_Y)
+            coll_scale = 1.0 + _amax1(go)
             y.append(yo)
             g.append(go)
             st.raw = raw
@@ -433,14 +445,13 @@ def _weights(n2: int, raw: dict | None, monitor=None) -> np.ndarray:
     return np.concatenate(w)
 
 
-
 @njit
 def _block_weights(v, sizes):
     """1 / (max |block| + 1e-12) over each block of v (consecutive, of the given sizes)."""
     w = np.empty(v.size)
     j = 0
     for s in sizes:
-        m = _amax(v[j:j + s], _NO_Y)
+        m = _amax1(v[j:j + s])
         w[j:j + s] = 1.0 / (m + 1e-12)
         j += s
     return w
@@ -465,8 +476,9 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
     """
     depth = ANDERSON_DEPTH if depth is None else depth
     f = g - y
-    # the memory: [iterates, residuals] as rows, oldest first, at most depth + 1
-    if mem:
+    # the memory: [iterates, residuals] as rows, oldest first, at most depth + 1 (a vector
+    # of another size starts it afresh)
+    if mem and mem[0].shape[1] == y.size:
         Ym = np.concatenate((mem[0], y[None]))[-(depth + 1):]
         Fm = np.concatenate((mem[1], f[None]))[-(depth + 1):]
     else:

@@ -110,7 +110,9 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
     pressure force at t_a; ``A_bar`` the lagged piecewise-constant values on the limit arc.
     ``grid``: None (equal intervals per phase) or the monitor of :mod:`.grid`, which then
     places the nodes of phases 1 and 2 (the limit arc keeps equal intervals). The phase
-    bounds (:func:`_bounds`) and the nodes and masses (:func:`_place`) are compiled.
+    bounds (:func:`_bounds`) and the nodes and masses (:func:`_place`) are compiled. An
+    ``A_bar`` of another size than the limit arc's interval count is reported (ok False,
+    ``why`` naming it; the arc then computed with A_bar = 0), not read past its end.
     """
     T1, T2, c1, c2, a = nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar
     why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m = _bounds(
@@ -123,18 +125,25 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
                                     [float(x) for x in tb[:-1] - ta[:-1]] + [tau3])
     counts = list(counts)
     Ab = np.zeros(counts[-1]) if A_bar is None else np.asarray(A_bar, dtype=float)
+    bad_ab = Ab.size != counts[-1]
+    if bad_ab:               # (the compiled mass law would read past its end)
+        n_ab, Ab = Ab.size, np.zeros(counts[-1])
     edges, M = _NO_GRID if grid is None else grid
     why3, tn, tau, kind, mn, mmid, f, f_end, f_mid, t_f = _place(
         phases, ta, tb, ms, np.array(counts, dtype=np.int64), t, m, nv.m_f,
         T1, T2, c1, c2, a, Ab, grid is not None, edges, M, ALPHA_FLOOR, EXPONENT)
     why = why3 or why
+    text = _WHY[why]
+    if bad_ab:
+        text = (f"A_bar: {n_ab} values for the {counts[-1]} intervals of the "
+                "acceleration-limit arc")
     both = phases[0] == PH_BOTH
     return Segments(phases=phases.tolist(), counts=counts, t=tn, kind=kind, tau=tau,
                     m=mn, m_mid=mmid, f=f, f_end=f_end, f_mid=f_mid,
                     k_co=counts[0] if both else None,
                     k_a=None if on_limit else sum(counts[:-1]),
                     t_co=t_co if both else None, t_a=None if on_limit else t_a, t_f=t_f,
-                    ok=why == 0, why=_WHY[why])
+                    ok=why == 0 and not bad_ab, why=text)
 
 
 @njit
@@ -211,7 +220,7 @@ def _phase_fractions(ph, ta, tb, n, with_grid, edges, M, floor, exponent):
     """Node fractions (n+1,) of one phase [ta, tb]: placed by the monitor (edges, M) in
     phases 1 and 2 when ``with_grid`` (:func:`.equidistribution.fractions`), equal
     intervals otherwise (and where that is degenerate)."""
-    if with_grid and ph != PH_LIMIT and n >= 2 and tb > ta:
+    if with_grid and ph != PH_LIMIT:
         fr = _fractions(edges, M, ta, tb, n, floor, exponent)
         if fr.size:
             return fr

@@ -227,10 +227,11 @@ def _K(s, e):
 def _prepare(t, tau, f, f_mid, f_end, pl, pr, qvl, qvr, qrl, qrr, with_coll):
     """Rotations E = exp(i (t - t0)) at the nodes and midpoints, the Simpson weights x f x E
     of the interval ends and midpoints (Eq. 33), and with collocation terms (``with_coll``;
-    p_l, p_r, q_l = q_V + i q_R at the left and right ends, constant or linear in the
-    interval; q = q_V + i q_R formed here) the forcing of Eq. 36 in closed form at the nodes and midpoints,
-    z(t_i + s) = e^{-is} z_i + q_l (1 - e^{-is})/i + (q_r - q_l)/tau K(s), accumulated in the
-    rotating frame, and Gamma_p p of Eqs. 35, 38 for p linear in the interval,
+    p_V, q_V, q_R at the left (l) and right (r) ends, constant or linear in the interval;
+    q = q_V + i q_R formed here) the forcing of Eq. 36 in closed form at the nodes and
+    midpoints, z(t_i + s) = e^{-is} z_i + q_l (1 - e^{-is})/i + (q_r - q_l)/tau K(s),
+    accumulated in the rotating frame, and Gamma_p p of Eqs. 35, 38 for p linear in the
+    interval,
     p_l (1 - e^{-i tau}) + i (p_r - p_l)/tau K(tau) (empty arrays without terms)."""
     N = t.size
     n = N - 1

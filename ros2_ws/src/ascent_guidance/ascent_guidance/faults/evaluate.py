@@ -99,7 +99,10 @@ def restart_rows(log, hooks, out_dir) -> list[dict]:
     first = sols[0] if sols else None
     t_c, modes = fl.commands(log)
     after = modes[t_c > (first["t0"] if first else math.inf)]
-    obs = {"killed_at_t_s": t_kill, "resumed_line": resumed[0][-120:] if resumed else None,
+    # killed_at_t_s: the sim time the fly driver's monitor had seen when it sent the signal
+    # (late under CPU load); resumed_at_t_s: the restarted process's own (lockstep) time
+    obs = {"killed_at_t_s": t_kill, "resumed_at_t_s": fl.resumed_at(resumed),
+           "resumed_line": resumed[0][-120:] if resumed else None,
            "restart_wall_s": ((_wall_ns(resumed[0]) - kill["wall_ns"]) / 1e9
                               if resumed and kill else None),
            "first_solution_after_restart": first,

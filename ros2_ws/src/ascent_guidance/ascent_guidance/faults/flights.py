@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import sys
 import time
@@ -125,6 +126,19 @@ def solutions_after_restart(log) -> list[dict]:
     sols = solutions(log)
     k = max((i for i in range(1, len(sols)) if sols[i]["id"] <= sols[i - 1]["id"]), default=None)
     return [] if k is None else sols[k:]
+
+
+RESUMED_RE = re.compile(r"guidance restarted in flight at t=([0-9.]+) s")
+
+
+def resumed_at(lines) -> float | None:
+    """The sim time [s] the restarted guidance process says it resumed at (its log line
+    "guidance restarted in flight at t=... s"), None without one."""
+    for ln in lines:
+        m = RESUMED_RE.search(ln)
+        if m:
+            return float(m.group(1))
+    return None
 
 
 def terminal_errors_paper_units(log) -> dict:
