@@ -262,8 +262,9 @@ def aero_state(R, V, body_axis, t, vehicle, aero: AeroModel | None = None,
         raise AtmosphereError(
             f"altitude: {h_min!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
     cols = [c.reshape(shape) for c in out]
-    atm, co = Atmosphere(*cols[1:7]), AeroCoefficients(*cols[7:14])
-    A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz = cols[14:25]
+    atm = Atmosphere(*cols[ROW_ATM:ROW_COEF])
+    co = AeroCoefficients(*cols[ROW_COEF:ROW_EQ45])
+    A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz = cols[ROW_EQ45:AERO_ROWS]
     Vr = np.stack((rx, ry, rz), axis=-1)
     one_n = np.stack((nx, ny, nz), axis=-1)
     if R.ndim == 1:
@@ -272,18 +273,35 @@ def aero_state(R, V, body_axis, t, vehicle, aero: AeroModel | None = None,
     return AeroForces(A, N, one_n, alpha, mach, q, Vr), co, atm
 
 
+# The rows of _aero_many's output, by name (compiled callers read them by these constants):
+# h, the US76 values (Atmosphere's fields in order), the Eq. 46 coefficients
+# (AeroCoefficients' fields in order), the Eq. 45 quantities (EQ45_FIELDS in order)
+EQ45_FIELDS = ("A", "N", "nx", "ny", "nz", "alpha", "mach", "q", "rx", "ry", "rz")
+ROW_H, ROW_ATM, ROW_COEF, ROW_EQ45 = 0, 1, 7, 14
+AERO_ROWS = ROW_EQ45 + len(EQ45_FIELDS)
+ROW_RHO, ROW_P, ROW_A_SOUND, ROW_DRHO_DH, ROW_DP_DH, ROW_DA_DH = (
+    ROW_ATM + Atmosphere._fields.index(f)
+    for f in ("rho", "p", "a", "drho_dh", "dp_dh", "da_dh"))
+ROW_CA, ROW_DCA_DALPHA, ROW_DCA_DM, ROW_DCA_DH = (
+    ROW_COEF + AeroCoefficients._fields.index(f)
+    for f in ("CA", "dCA_dalpha", "dCA_dM", "dCA_dh"))
+ROW_AXIAL, ROW_NORMAL, ROW_N1N, ROW_ALPHA, ROW_MACH, ROW_Q, ROW_VR = (
+    ROW_EQ45 + EQ45_FIELDS.index(f) for f in ("A", "N", "nx", "alpha", "mach", "q", "rx"))
+
+
 @njit
 def _aero_many(R, V, b, Vw, om, r_e, S, lefts, widths, coef, ceil, breaks, flat, h_min,
                h_max, cn_scale, ca_scale):
-    """Per state (rows): h, the six US76 values, the seven Eq. 46 coefficients (scaled),
-    and (A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz) of Eq. 45: (25, n). A state below
-    the atmosphere's floor gets h only (the caller raises)."""
+    """Per state (rows, named by the ROW_ constants above): h, the six US76 values, the
+    seven Eq. 46 coefficients (scaled), and (A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz)
+    of Eq. 45: (AERO_ROWS, n). A state below the atmosphere's floor gets h only (the caller
+    raises)."""
     n = R.shape[0]
-    out = np.zeros((25, n))
+    out = np.zeros((AERO_ROWS, n))
     for i in range(n):
         x, y, z = R[i, 0], R[i, 1], R[i, 2]
         h = np.sqrt(x * x + y * y + z * z) - r_e            # as Dynamics.rhs
-        out[0, i] = h
+        out[ROW_H, i] = h
         if not h >= H_FLOOR:
             continue
         atm = us76_point(h, lefts, widths, coef, ceil)
@@ -293,10 +311,10 @@ def _aero_many(R, V, b, Vw, om, r_e, S, lefts, widths, coef, ceil, breaks, flat,
         c = scaled(aero_point(alpha, mach, h, breaks, flat, h_min, h_max), cn_scale, ca_scale)
         A, N, nx, ny, nz = _eq45_forces(q * S, c[0], c[1], cx, cy, cz, sa)
         for j in range(6):
-            out[1 + j, i] = atm[j]
+            out[ROW_ATM + j, i] = atm[j]
         for j in range(7):
-            out[7 + j, i] = c[j]
-        res = (A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz)
+            out[ROW_COEF + j, i] = c[j]
+        res = (A, N, nx, ny, nz, alpha, mach, q, rx, ry, rz)     # EQ45_FIELDS
         for j in range(11):
-            out[14 + j, i] = res[j]
+            out[ROW_EQ45 + j, i] = res[j]
     return out

@@ -45,7 +45,10 @@ from vehicle_sim import gravity as vs_gravity
 from vehicle_sim.aero import ScaledAero, default_aero
 from vehicle_sim.atmosphere import H_FLOOR, AtmosphereError
 from vehicle_sim.gravity import central_point
-from vehicle_sim.dynamics import DynamicsError, _aero_many
+from vehicle_sim.dynamics import (ROW_A_SOUND, ROW_ALPHA, ROW_AXIAL, ROW_CA, ROW_DA_DH,
+                                  ROW_DCA_DALPHA, ROW_DCA_DH, ROW_DCA_DM, ROW_DP_DH,
+                                  ROW_DRHO_DH, ROW_H, ROW_MACH, ROW_N1N, ROW_NORMAL, ROW_P,
+                                  ROW_Q, ROW_RHO, ROW_VR, DynamicsError, _aero_many)
 from vehicle_sim.winds import make_wind
 
 from vehicle_sim.jit import njit
@@ -188,26 +191,28 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g_in, gP_in, grav, atmos, n_req, n_g
     out = _aero_many(R, V, bu, wind, om, r_e, S, lefts, widths, coef, ceil, breaks, flat,
                      h_min, h_max, cn_scale, ca_scale)
     for i in range(n):
-        if not out[0, i] >= H_FLOOR:
+        if not out[ROW_H, i] >= H_FLOOR:
             if i < n_req:
-                return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 3, out[0, i]
+                return A, N1n, gV, gR, pa, dpa, gc, GP, one_r, 3, out[ROW_H, i]
             status = 4
     # the slopes and the drag gradients at the first n_grad rows only (the others need
     # the forces alone)
     ng = min(n_grad, n)
-    drho = out[4, :ng].copy()
-    dp = out[5, :ng].copy()
-    da = out[6, :ng].copy()
+    drho = out[ROW_DRHO_DH, :ng].copy()
+    dp = out[ROW_DP_DH, :ng].copy()
+    da = out[ROW_DA_DH, :ng].copy()
     for i in range(ng):
-        if out[0, i] >= H_FLOOR:
-            drho[i], dp[i], da[i] = blend_point(out[0, i], drho[i], dp[i], da[i], kinks,
+        if out[ROW_H, i] >= H_FLOOR:
+            drho[i], dp[i], da[i] = blend_point(out[ROW_H, i], drho[i], dp[i], da[i], kinks,
                                                 blend, lefts, widths, coef, ceil)
     Vr = np.empty((ng, 3))
     for i in range(ng):
-        Vr[i, 0], Vr[i, 1], Vr[i, 2] = out[22, i], out[23, i], out[24, i]
-    g_u, g_R = _drag_gradients(Vr, b[:ng], one_r[:ng], out[19, :ng], out[21, :ng],
-                               out[20, :ng], out[8, :ng], out[12, :ng], out[11, :ng],
-                               out[13, :ng], out[1, :ng], out[3, :ng], drho, da, om, S)
+        for c in range(3):
+            Vr[i, c] = out[ROW_VR + c, i]
+    g_u, g_R = _drag_gradients(Vr, b[:ng], one_r[:ng], out[ROW_ALPHA, :ng], out[ROW_Q, :ng],
+                               out[ROW_MACH, :ng], out[ROW_CA, :ng], out[ROW_DCA_DM, :ng],
+                               out[ROW_DCA_DALPHA, :ng], out[ROW_DCA_DH, :ng],
+                               out[ROW_RHO, :ng], out[ROW_A_SOUND, :ng], drho, da, om, S)
     if Jw.shape[0]:
         for i in range(Jw.shape[0]):
             for j in range(3):
@@ -216,11 +221,11 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g_in, gP_in, grav, atmos, n_req, n_g
                     s += Jw[i, k, j] * g_u[i, k]
                 g_R[i, j] -= s
     for i in range(n):
-        A[i] = out[14, i] / W_s
-        Nw = out[15, i] / W_s
-        pa[i] = out[2, i]           # SI here, nondimensional in the caller (Scales.pressure)
+        A[i] = out[ROW_AXIAL, i] / W_s
+        Nw = out[ROW_NORMAL, i] / W_s
+        pa[i] = out[ROW_P, i]       # SI here, nondimensional in the caller (Scales.pressure)
         for c in range(3):
-            N1n[i, c] = Nw * out[16 + c, i]
+            N1n[i, c] = Nw * out[ROW_N1N + c, i]
         if i < ng:
             dpa[i] = dp[i]
             for c in range(3):
