@@ -126,26 +126,58 @@ def test_extra_points_the_models_reject_are_not_prefetched(bad, wind):
 
 @pytest.mark.parametrize("wind", ["none", "shear"])
 def test_monitor_is_its_plain_formula(wind):
-    """sample_monitor's compiled tail against the numpy formula of p_V and M it replaced."""
+    """sample_monitor's compiled tail against the numpy formula of p_V and M it replaced,
+    on the intervals of phases 1 and 2 (the limit arc, where the monitor places no node,
+    is not sampled)."""
     terms, seg, tr, coll = tp._trajectory(wind)
     veh, sc, nv = fx.units()
     edges, M = grid.sample_monitor(terms, nv, seg, tr, coll)
     ts, Rs, Vs, Ps = grid.monitor_points(seg, tr, coll)
     A, N1n, pa = terms.forces(ts, Rs, Vs, Ps)
     k = grid.SUBSTEPS
-    n = seg.tau.size
-    kind = np.repeat(seg.kind, k + 1)
+    n = grid.placed_intervals(seg)
+    assert 0 < n < seg.tau.size and np.all(seg.kind[:n] != PH_LIMIT)
+    assert np.all(seg.kind[n:] == PH_LIMIT) and ts.size == n * (k + 1)
+    kind = np.repeat(seg.kind[:n], k + 1)
     ms = np.interp(ts, seg.t, seg.m)
     Ae = np.where(kind == PH_BOTH, nv.Ae1 + nv.Ae2, nv.Ae1)
     axial = np.where(kind == PH_LIMIT, 0.0, (A + Ae * pa) / ms)
     b = Ps / np.linalg.norm(Ps, axis=1, keepdims=True)
     pV = (-axial[:, None] * b + N1n / ms[:, None]).reshape(n, k + 1, 3)
-    M_ref = (np.linalg.norm(np.diff(pV, axis=1), axis=2) / (seg.tau[:, None] / k)).ravel()
+    M_ref = (np.linalg.norm(np.diff(pV, axis=1), axis=2) / (seg.tau[:n, None] / k)).ravel()
     s = np.arange(k) / k
-    edges_ref = np.append((seg.t[:-1, None] + s[None, :] * seg.tau[:, None]).ravel(), seg.t[-1])
+    edges_ref = np.append((seg.t[:n, None] + s[None, :] * seg.tau[:n, None]).ravel(), seg.t[n])
     assert np.array_equal(edges, edges_ref)
     assert np.array_equal(M, M_ref)
     assert np.all(M >= 0.0) and M.max() > 0.0
+
+
+
+@pytest.mark.parametrize("wind", ["none", "shear"])
+def test_monitor_of_phases_1_2_places_the_nodes_of_the_monitor_over_all_intervals(wind):
+    """The monitor samples only the intervals it places (phases 1 and 2): the node times
+    are those placed by the same monitor sampled over every interval (the compiled
+    kernels run on all intervals, limit arc included), bit for bit; on the limit arc
+    alone there is nothing to place and no monitor."""
+    from ascent_guidance.core.segments import node_times
+    terms, seg, tr, coll = tp._trajectory(wind)
+    veh, sc, nv = fx.units()
+    k = grid.SUBSTEPS
+    pts = grid._monitor_points(seg.t, seg.tau, seg.f, seg.f_end, tr.R, tr.V, tr.P, tr.W,
+                               coll[0], coll[1], *coll[2:6], True, k)
+    A, N1n, pa = terms.forces(*pts)
+    e_all, M_all, ok = grid._monitor_values(seg.t, seg.tau, seg.m, seg.kind, pts[0], pts[3],
+                                            A, N1n, pa, nv.Ae1, nv.Ae2, k)
+    assert ok and M_all.size == seg.tau.size * k
+    g = grid.sample_monitor(terms, nv, seg, tr, coll)
+    n = grid.placed_intervals(seg)
+    assert np.array_equal(g[0], e_all[:n * k + 1]) and np.array_equal(g[1], M_all[:n * k])
+    placed = node_times(seg, g)
+    assert np.array_equal(placed, node_times(seg, (e_all, M_all)))
+    assert np.max(np.abs(placed - node_times(seg, None))) > 0.0     # it does grade them
+    on_limit = dataclasses.replace(seg, kind=np.full(seg.tau.size, PH_LIMIT))
+    assert grid.monitor_points(on_limit, tr, coll) is None
+    assert grid.sample_monitor(terms, nv, on_limit, tr, coll) is None
 
 
 def _reference_nodal(terms, t_nd, R_nd, V_nd, P_nd):

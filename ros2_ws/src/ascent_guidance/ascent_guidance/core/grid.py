@@ -12,8 +12,8 @@ keeps the intervals bounded where the air is thin: rho = (M + ALPHA_FLOOR <M>)^(
 the mean of M over the phase.
 
   M      |dp_V/dt| with p_V = -(A + A_e p_a) 1_b / m + N 1_n / m (the gravity compensation
-         of Eq. 4 is smooth and left out), sampled SUBSTEPS times per interval along a
-         solution: state by cubic Hermite interpolation between the nodes (V' = -R + f 1_p
+         of Eq. 4 is smooth and left out), sampled SUBSTEPS times per interval of phases 1
+         and 2 (where it places nodes; not on the limit arc) along a solution: state by cubic Hermite interpolation between the nodes (V' = -R + f 1_p
          + p_V of the interval), costate in closed form (Eq. 36), the forces by the compiled
          nodal models (with the nodes' own call when prefetched); M is piecewise constant
          on the sub-cells.
@@ -68,7 +68,7 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 from .equidistribution import ALPHA_FLOOR, EXPONENT, fractions  # noqa: F401 (API)
-from .segments import aero_pv, phase_drag
+from .segments import PH_LIMIT, aero_pv, phase_drag
 from .vacuum import _forcing_point
 
 SUBSTEPS = 8          # monitor samples per interval of the solution
@@ -87,8 +87,9 @@ def sample_monitor(terms, nv, seg, traj, coll=None):
         return None
     ts, Rs, Vs, Ps = pts
     A, N1n, pa = terms.forces(ts, Rs, Vs, Ps)     # = those fields of terms.nodal, cheaper
-    edges, M, ok = _monitor_values(seg.t, seg.tau, seg.m, seg.kind, ts, Ps, A, N1n, pa,
-                                   nv.Ae1, nv.Ae2, SUBSTEPS)
+    n = placed_intervals(seg)
+    edges, M, ok = _monitor_values(seg.t[:n + 1], seg.tau[:n], seg.m[:n + 1], seg.kind[:n], ts,
+                                   Ps, A, N1n, pa, nv.Ae1, nv.Ae2, SUBSTEPS)
     return (edges, M) if ok else None
 
 
@@ -132,19 +133,28 @@ def _monitor_values(t, tau, m, kind, ts, Ps, A, N1n, pa, Ae1, Ae2, k):
     return edges, M, ok and anyp
 
 
+def placed_intervals(seg) -> int:
+    """The number of intervals the monitor places (those of phases 1 and 2, which come
+    first; the limit arc keeps equal intervals)."""
+    return int(np.count_nonzero(seg.kind != PH_LIMIT))
+
+
 def monitor_points(seg, traj, coll=None):
     """The sample points of :func:`sample_monitor` along a solution: (ts, Rs, Vs, Ps),
-    SUBSTEPS + 1 per interval (both ends), or None (no interval)."""
-    n = seg.tau.size
+    SUBSTEPS + 1 per interval of phases 1 and 2 (both ends), or None (no such interval)."""
+    n = placed_intervals(seg)
     if n == 0:
         return None
     if coll is None:
         pv_l = pv_r = np.zeros((n, 3))
     else:
-        pv_l, pv_r = coll[0], (coll[0] if len(coll) == 3 else coll[1])
-    q = tuple(coll[2:6]) if coll is not None and len(coll) == 6 else (np.zeros((0, 3)),) * 4
-    return _monitor_points(seg.t, seg.tau, seg.f, seg.f_end, traj.R, traj.V, traj.P, traj.W,
-                           pv_l, pv_r, *q, len(q[0]) > 0, SUBSTEPS)
+        pv_l, pv_r = coll[0][:n], (coll[0] if len(coll) == 3 else coll[1])[:n]
+    q = (tuple(x[:n] for x in coll[2:6]) if coll is not None and len(coll) == 6
+         else (np.zeros((0, 3)),) * 4)
+    N = n + 1
+    return _monitor_points(seg.t[:N], seg.tau[:n], seg.f[:N], seg.f_end[:n], traj.R[:N],
+                           traj.V[:N], traj.P[:N], traj.W[:N], pv_l, pv_r, *q, len(q[0]) > 0,
+                           SUBSTEPS)
 
 
 @njit
