@@ -175,7 +175,9 @@ def test_monitor_of_phases_1_2_places_the_nodes_of_the_monitor_over_all_interval
     placed = node_times(seg, g)
     assert np.array_equal(placed, node_times(seg, (e_all, M_all)))
     assert np.max(np.abs(placed - node_times(seg, None))) > 0.0     # it does grade them
-    on_limit = dataclasses.replace(seg, kind=np.full(seg.tau.size, PH_LIMIT))
+    on_limit = dataclasses.replace(seg, kind=np.full(seg.tau.size, PH_LIMIT),
+                                   phases=[PH_LIMIT], counts=[seg.tau.size])
+    assert grid.placed_intervals(on_limit) == 0
     assert grid.monitor_points(on_limit, tr, coll) is None
     assert grid.sample_monitor(terms, nv, on_limit, tr, coll) is None
 

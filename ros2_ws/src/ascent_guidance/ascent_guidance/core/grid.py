@@ -136,7 +136,7 @@ def _monitor_values(t, tau, m, kind, ts, Ps, A, N1n, pa, Ae1, Ae2, k):
 def placed_intervals(seg) -> int:
     """The number of intervals the monitor places (those of phases 1 and 2, which come
     first; the limit arc keeps equal intervals)."""
-    return int(np.count_nonzero(seg.kind != PH_LIMIT))
+    return sum(c for p, c in zip(seg.phases, seg.counts) if p != PH_LIMIT)
 
 
 def monitor_points(seg, traj, coll=None):
