@@ -477,50 +477,69 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
     depth = ANDERSON_DEPTH if depth is None else depth
     f = g - y
     # the memory: [iterates, residuals] as rows, oldest first, at most depth + 1 (a vector
-    # of another size starts it afresh)
+    # of another size starts it afresh), and the Gram matrix of the residual differences
+    # with the weights it was formed with (reused while they are the same object)
+    Gp, shift = _NO_GRAM, False
     if mem and mem[0].shape[1] == y.size:
+        shift = mem[0].shape[0] + 1 > depth + 1
+        if mem[3] is w:
+            Gp = mem[2]
         Ym = np.concatenate((mem[0], y[None]))[-(depth + 1):]
         Fm = np.concatenate((mem[1], f[None]))[-(depth + 1):]
     else:
         Ym, Fm = y[None].copy(), f[None]
-    mem[:] = [Ym, Fm]
+    mem[:] = [Ym, Fm, _NO_GRAM, w]
     if Ym.shape[0] < 2:
         return y + beta * f
-    out, ok = _anderson_step(Ym, Fm, y, f, beta, w)
+    out, ok, G = _anderson_step(Ym, Fm, y, f, beta, w, Gp, shift)
     if not ok:
         mem.clear()
         return y + beta * f
+    mem[2] = G
     return out
 
 
+_NO_GRAM = np.zeros((0, 0))
+
+
 @njit
-def _anderson_step(Ym, Fm, y, f, beta, w):
+def _anderson_step(Ym, Fm, y, f, beta, w, Gp, shift):
     """The Anderson step of :func:`_anderson` from the memory (rows of Ym, Fm: iterates and
     their residuals g - y, oldest first): least squares through the small Gram matrix,
-    lightly regularised; (step, False) when the solve fails or the step is not finite."""
+    lightly regularised; (step, whether usable: the solve succeeded and the step is
+    finite, the Gram matrix unregularised). ``Gp``: the Gram matrix of the previous call
+    on the same memory (empty: none), whose entries are those of the rows kept (after
+    dropping the oldest when ``shift``): the same numbers, so only the new row is formed."""
     m, d = Ym.shape
     dY = Ym[1:] - Ym[:-1]          # rows: differences of successive iterates
     dF = Fm[1:] - Fm[:-1]
     A = dF * w                     # rows of (w dF)
     k = m - 1
     G = np.empty((k, k))
+    s = 1 if shift else 0
+    kk = Gp.shape[0] - s if Gp.shape[0] - s == k - 1 else 0     # rows taken from Gp
+    for i in range(kk):
+        for j in range(kk):
+            G[i, j] = Gp[i + s, j + s]
     for i in range(k):
-        for j in range(k):
+        for j in range(max(i, kk), k):
             G[i, j] = np.sum(A[i] * A[j])
+            G[j, i] = G[i, j]
+    Gr = G.copy()
     tr = 0.0
     for i in range(k):
-        tr += G[i, i]
+        tr += Gr[i, i]
     for i in range(k):
-        G[i, i] += 1e-14 * max(tr, 1e-300)
+        Gr[i, i] += 1e-14 * max(tr, 1e-300)
     rhs = np.empty(k)
     wf = w * f
     for i in range(k):
         rhs[i] = np.sum(A[i] * wf)
     try:
-        gam = np.linalg.solve(G, rhs)
+        gam = np.linalg.solve(Gr, rhs)
     except Exception:
-        return y + beta * f, False
+        return y + beta * f, False, G
     out = y + beta * f
     for i in range(k):
         out -= (dY[i] + beta * dF[i]) * gam[i]
-    return out, bool(np.all(np.isfinite(out)))
+    return out, bool(np.all(np.isfinite(out))), G

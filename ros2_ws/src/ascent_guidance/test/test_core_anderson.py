@@ -1,0 +1,43 @@
+"""outer._anderson: the Gram matrix carried between calls (only its new row formed) gives the
+iterates of a Gram matrix formed afresh every call, bit for bit, through the memory's
+trimming at its depth; and the iteration reaches the fixed point of a linear map, which a
+linear solve gives independently."""
+import numpy as np
+import pytest
+
+from ascent_guidance.core.outer import _anderson
+
+
+def _map(d=12, seed=4):
+    rng = np.random.default_rng(seed)
+    M = rng.normal(size=(d, d))
+    M *= 0.9 / np.max(np.abs(np.linalg.eigvals(M)))      # contraction, oscillating modes
+    c = rng.normal(size=d)
+    return M, c
+
+
+@pytest.mark.parametrize("depth", [1, 3, 10])
+def test_carried_gram_matrix_gives_the_same_iterates_and_the_fixed_point(depth):
+    M, c = _map()
+    beta = np.full(c.size, 0.6)
+    w = np.linspace(0.5, 2.0, c.size)
+    mem_carried, mem_fresh = [], []
+    y1 = y2 = np.zeros(c.size)
+    for k in range(200):
+        y1 = _anderson(mem_carried, y1, M @ y1 + c, beta, w, depth)      # the same w
+        y2 = _anderson(mem_fresh, y2, M @ y2 + c, beta, w.copy(), depth)  # formed afresh
+        assert np.array_equal(y1, y2), k
+        assert mem_carried[0].shape[0] <= depth + 1
+    y_star = np.linalg.solve(np.eye(c.size) - M, c)
+    assert np.max(np.abs(y1 - y_star)) < 1e-8 * np.max(np.abs(y_star))
+
+
+def test_a_vector_of_another_size_starts_the_memory_afresh():
+    M, c = _map()
+    beta, w = np.ones(c.size), np.ones(c.size)
+    mem = []
+    y = np.zeros(c.size)
+    for _ in range(3):
+        y = _anderson(mem, y, M @ y + c, beta, w, 5)
+    z = _anderson(mem, np.zeros(4), np.ones(4), np.ones(4), np.ones(4), 5)
+    assert np.array_equal(z, np.ones(4)) and mem[0].shape == (1, 4)   # the relaxed step
