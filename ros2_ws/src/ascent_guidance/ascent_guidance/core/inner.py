@@ -13,7 +13,7 @@ from vehicle_sim.jit import njit
 from .newton import bind, result
 from .slopes import MODEL
 from .terminal import psi
-from .vacuum import Trajectory, _prepared, jump_args, sweep
+from .vacuum import Trajectory, _prepare, coll_arrays, jump_args, sweep
 from .variational import _jacobian
 
 
@@ -42,6 +42,16 @@ def _jacobian_of(x, aux, data):
 _inner_loop = njit(bind(_residual, _jacobian_of, "_inner_loop"))
 
 
+@njit
+def _inner_run(t, tau, f, f_mid, f_end, pl, pr, qvl, qvr, qrl, qrr, with_coll, k, zs0, jump,
+               model, r_fs, one_f, x0, max_iter, tol, step_cap, max_halvings):
+    """:func:`.vacuum._prepare` of the segments and terms, then :data:`_inner_loop` on it:
+    the inner Newton in one compiled call."""
+    data = _prepare(t, tau, f, f_mid, f_end, pl, pr, qvl, qvr, qrl, qrr, with_coll) + (
+        k, zs0, jump, model, r_fs, one_f, t, tau, f, f_mid, f_end)
+    return _inner_loop(data, x0, max_iter, tol, step_cap, max_halvings)
+
+
 def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
                  max_halvings=25):
     """:func:`.newton.newton` on Psi(lambda_0) = 0 for fixed segments ``seg``, collocation
@@ -51,11 +61,10 @@ def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
     jump raises ValueError (:func:`.vacuum.jump_args`) before the iteration."""
     k = -1 if seg.k_co is None else seg.k_co
     zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
-    data = _prepared(seg, coll) + (k, zs0, jump_args(seg, jump), MODEL, float(nv.r_fs),
-                                   np.asarray(nv.plane_normal, dtype=float), seg.t, seg.tau,
-                                   seg.f, seg.f_mid, seg.f_end)
-    out = _inner_loop(data, np.array(lam0, dtype=float), int(max_iter), float(tol),
-                      float(step_cap), int(max_halvings))
+    out = _inner_run(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, *coll_arrays(coll), k, zs0,
+                     jump_args(seg, jump), MODEL, float(nv.r_fs),
+                     np.asarray(nv.plane_normal, dtype=float), np.array(lam0, dtype=float),
+                     int(max_iter), float(tol), float(step_cap), int(max_halvings))
     nr = result(out, tol, max_iter)
     if nr.aux is not None:
         nr.aux = Trajectory.from_sweep(*nr.aux, k)

@@ -196,22 +196,27 @@ def _sweep_states(E, Em, cl, cm, cr, pv_inc, k, pi, zs0, zs_co, zc, zm, un, um, 
 _NONE_R = np.zeros((0, 3))
 
 
+def coll_arrays(coll) -> tuple:
+    """The arguments of :func:`_prepare` after the segment arrays for the collocation terms
+    ``coll`` (None, (p_V, q_V, q_R) or their left / right ends): (p_V l, r, q_V l, r,
+    q_R l, r, whether there are terms)."""
+    if coll is None:
+        return _NONE_R, _NONE_R, _NONE_R, _NONE_R, _NONE_R, _NONE_R, False
+    if len(coll) == 3:
+        pv, qv, qr = coll
+        return pv, pv, qv, qv, qr, qr, True
+    pl, pr, qvl, qvr, qrl, qrr = coll
+    return pl, pr, qvl, qvr, qrl, qrr, True
+
+
 def _prepared(seg: Segments, coll):
     """The parts of :func:`propagate` that depend on the nodes and the collocation terms
     only (not on lambda_0), :func:`_prepare`. Cached on ``seg`` for the ``coll`` object (the
-    inner Newton re-propagates the same nodes and terms for every lambda_0)."""
+    Newton on [lambda_0, t_co] re-propagates the same nodes and terms for every lambda_0)."""
     c = getattr(seg, "_prep", None)
     if c is not None and c[0] is coll:
         return c[1]
-    if coll is None:
-        pl = pr = qvl = qvr = qrl = qrr = _NONE_R
-    elif len(coll) == 3:
-        pl, qvl, qrl = coll
-        pr, qvr, qrr = coll
-    else:
-        pl, pr, qvl, qvr, qrl, qrr = coll
-    out = _prepare(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, pl, pr, qvl, qvr, qrl, qrr,
-                   coll is not None)
+    out = _prepare(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, *coll_arrays(coll))
     seg._prep = (coll, out)
     return out
 
