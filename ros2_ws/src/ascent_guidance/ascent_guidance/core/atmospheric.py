@@ -55,7 +55,7 @@ from vehicle_sim.jit import njit
 
 from .grid import monitor_points
 from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
-from .slopes import MODEL, RL10Exit, blend_point
+from .slopes import MODEL, RL10Exit, _blend_many
 from .segments import PH_LIMIT, aero_pv, phase_drag
 
 
@@ -107,7 +107,8 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g_in, gP_in, grav, atmos, n_req, n_g
 
     The models are vehicle_sim's (``dynamics._aero_many``: US76, Eq. 45, Eq. 46 at each
     point, as ``aero_state``), the slopes blended near the US76 boundaries
-    (:func:`.slopes.blend_point`), the drag gradients of :func:`_drag_gradients`.
+    (:func:`.slopes.blend_point`; n_grad <= n_req), the drag gradients of
+    :func:`_drag_gradients`.
     ``Vw`` the wind velocity at the points [m/s] (no rows: calm), ``Jw`` its position
     Jacobian at the first rows (no rows: none); ``grav`` 0 no gravity compensation
     ('linear'), 1 inverse square, 2 the given gravity ``g_in`` [m/s^2] and nondimensional
@@ -201,10 +202,8 @@ def _nodal_fields(R_nd, V_nd, P_nd, Vw, Jw, g_in, gP_in, grav, atmos, n_req, n_g
     drho = out[ROW_DRHO_DH, :ng].copy()
     dp = out[ROW_DP_DH, :ng].copy()
     da = out[ROW_DA_DH, :ng].copy()
-    for i in range(ng):
-        if out[ROW_H, i] >= H_FLOOR:
-            drho[i], dp[i], da[i] = blend_point(out[ROW_H, i], drho[i], dp[i], da[i], kinks,
-                                                blend, lefts, widths, coef, ceil)
+    # (the first ng rows are required ones, n_grad <= n_req: above the floor here)
+    _blend_many(out[ROW_H, :ng], drho, dp, da, kinks, blend, lefts, widths, coef, ceil)
     Vr = np.empty((ng, 3))
     for i in range(ng):
         for c in range(3):

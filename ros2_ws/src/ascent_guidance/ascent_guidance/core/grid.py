@@ -69,7 +69,7 @@ from vehicle_sim.jit import njit
 
 from .equidistribution import ALPHA_FLOOR, EXPONENT, fractions  # noqa: F401 (API)
 from .segments import PH_LIMIT, aero_pv, phase_drag
-from .vacuum import _forcing_point
+from .vacuum import _forcing_point, coll_arrays
 
 SUBSTEPS = 8          # monitor samples per interval of the solution
 
@@ -126,7 +126,7 @@ def _monitor_values(t, tau, m, kind, ts, Ps, A, N1n, pa, Ae1, Ae2, k):
             M[i * k + jj] = v
             ok = ok and np.isfinite(v)
             anyp = anyp or v > 0.0
-            edges[i * k + jj] = t[i] + (jj / k) * tau[i]
+            edges[i * k + jj] = ts[r]          # = t[i] + (jj / k) tau[i]
     edges[n * k] = t[-1]
     for i in range(n * k):
         ok = ok and edges[i + 1] > edges[i]
@@ -145,16 +145,15 @@ def monitor_points(seg, traj, coll=None):
     n = placed_intervals(seg)
     if n == 0:
         return None
-    if coll is None:
-        pv_l = pv_r = np.zeros((n, 3))
+    pl, pr, qvl, qvr, qrl, qrr, with_q = coll_arrays(coll)
+    if with_q:
+        pl, pr, qvl, qvr, qrl, qrr = (x[:n] for x in (pl, pr, qvl, qvr, qrl, qrr))
     else:
-        pv_l, pv_r = coll[0][:n], (coll[0] if len(coll) == 3 else coll[1])[:n]
-    q = (tuple(x[:n] for x in coll[2:6]) if coll is not None and len(coll) == 6
-         else (np.zeros((0, 3)),) * 4)
+        pl = pr = np.zeros((n, 3))
     N = n + 1
     return _monitor_points(seg.t[:N], seg.tau[:n], seg.f[:N], seg.f_end[:n], traj.R[:N],
-                           traj.V[:N], traj.P[:N], traj.W[:N], pv_l, pv_r, *q, len(q[0]) > 0,
-                           SUBSTEPS)
+                           traj.V[:N], traj.P[:N], traj.W[:N], pl, pr, qvl, qvr, qrl, qrr,
+                           with_q, SUBSTEPS)
 
 
 @njit

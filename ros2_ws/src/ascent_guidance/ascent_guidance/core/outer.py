@@ -349,11 +349,12 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
         acc_mode = mode
         if mode == "times":      # x = 0: collocation frozen at zero, accelerate t_co, lambda_m
             yn = yv.copy()
-            yn[:n2] = (_anderson(acc, yv[:n2], gv[:n2], np.ones(n2), _weights(n2, None))
+            yn[:n2] = (_anderson(acc, yv[:n2], gv[:n2], np.ones(n2), _W_TIMES[n2])
                        if opts["accelerate"] else gv[:n2])
         elif mode in ("full", "full+monitor") and opts["accelerate"]:
             if not acc:
-                wts = _weights(n2, st.raw, gv[gv.size - nM:] if nM else None)
+                wts = _weights(n2, st.raw, gv[n2:gv.size - nM],
+                               gv[gv.size - nM:] if nM else None)
             yn = _anderson(acc, yv, gv, beta, wts)
         else:
             yn = yv + beta * (gv - yv)          # Eq. 42 filter (and full Eq. 41 step)
@@ -430,19 +431,24 @@ def _refresh_lagged(st, terms, seg, tr, lam, x):
         st.lam_m_co = float(st.lam_m_co + x * (lam[seg.k_co] - st.lam_m_co))
 
 
-def _weights(n2: int, raw: dict | None, monitor=None) -> np.ndarray:
+def _weights(n2: int, raw: dict | None, packed=None, monitor=None) -> np.ndarray:
     """Least-squares weights of the Anderson step: t_co in units of 0.01 (about 8 s),
-    lambda_m in units of 1, each collocation quantity in units of its largest magnitude,
-    the node monitor M (``monitor``, monitor tracking) in units of its largest value
-    / ANDERSON_MONITOR_WEIGHT."""
-    from .atmospheric import KEYS, pack
-    w = [np.array([100.0, 1.0])[:n2]]
+    lambda_m in units of 1, each collocation quantity in units of its largest magnitude
+    (``packed``: ``raw`` packed, atmospheric.pack), the node monitor M (``monitor``,
+    monitor tracking) in units of its largest value / ANDERSON_MONITOR_WEIGHT."""
+    from .atmospheric import KEYS
+    w = [_W_TIMES[2][:n2]]
     if raw is not None:
-        w.append(_block_weights(pack(raw), np.array([raw[k].size for k in KEYS], dtype=np.int64)))
+        w.append(_block_weights(packed, np.array([raw[k].size for k in KEYS], dtype=np.int64)))
     if monitor is not None and np.size(monitor):
         w.append(np.full(np.size(monitor), ANDERSON_MONITOR_WEIGHT
                          / (float(np.max(np.abs(monitor))) + 1e-300)))
     return np.concatenate(w)
+
+
+# the weights of t_co and lambda_m, by their count (0: no cutoff ahead): one object each, so
+# that the Anderson memory keeps its Gram matrix in the x = 0 phase too
+_W_TIMES = {0: np.zeros(0), 2: np.array([100.0, 1.0])}
 
 
 @njit

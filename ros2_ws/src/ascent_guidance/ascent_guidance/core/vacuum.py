@@ -73,7 +73,8 @@ def propagate(seg: Segments, R0, V0, P0, W0, coll=None, jump=None) -> Trajectory
     jargs = jump_args(seg, jump)
     zc0 = np.asarray(P0, dtype=float) + 1j * np.asarray(W0, dtype=float)
     zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
-    return Trajectory.from_sweep(*sweep(*_prepared(seg, coll), k, zs0, zc0, jargs, MODEL), k)
+    prep = _prepare(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, *coll_arrays(coll))
+    return Trajectory.from_sweep(*sweep(*prep, k, zs0, zc0, jargs, MODEL), k)
 
 
 _NO_JUMP = (0.0, 1.0, 0.0, 1.0, 0.0, 1.0)
@@ -92,7 +93,7 @@ def jump_args(seg: Segments, jump) -> tuple:
 
 @njit
 def sweep(E, Em, Cn, Cm, cl, cm, cr, pv_inc, k, zs0, zc0, jump, model):
-    """:func:`propagate` on the arrays of :func:`_prepared`: (z_S, z_lambda at the nodes,
+    """:func:`propagate` on the arrays of :func:`_prepare`: (z_S, z_lambda at the nodes,
     z_lambda at the midpoints, -Q(t_co-), pi); k = k_co (< 0: no cutoff ahead); ``jump`` =
     :attr:`.terminal.Jump.args`, ``model`` = :data:`.slopes.MODEL` (the exit-pressure term
     A_e2 p_a of pi at the altitude of t_co)."""
@@ -207,18 +208,6 @@ def coll_arrays(coll) -> tuple:
         return pv, pv, qv, qv, qr, qr, True
     pl, pr, qvl, qvr, qrl, qrr = coll
     return pl, pr, qvl, qvr, qrl, qrr, True
-
-
-def _prepared(seg: Segments, coll):
-    """The parts of :func:`propagate` that depend on the nodes and the collocation terms
-    only (not on lambda_0), :func:`_prepare`. Cached on ``seg`` for the ``coll`` object (the
-    Newton on [lambda_0, t_co] re-propagates the same nodes and terms for every lambda_0)."""
-    c = getattr(seg, "_prep", None)
-    if c is not None and c[0] is coll:
-        return c[1]
-    out = _prepare(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, *coll_arrays(coll))
-    seg._prep = (coll, out)
-    return out
 
 
 @njit
