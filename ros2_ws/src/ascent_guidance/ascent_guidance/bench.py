@@ -163,7 +163,8 @@ def core_timings(rep: int, max_pairs: int | None) -> dict:
 SPLIT_PARTS = (
     ("inner_newton", "outer", "inner_newton", None),   # compiled: propagation, Psi, A16
     ("collocation_terms", "CollocationTerms", "raw_terms", None),
-    ("nodal_models", "CollocationTerms", "nodal", "collocation_terms"),
+    ("nodal_models", "CollocationTerms", "nodal", "collocation_terms"),   # wind, J2, ...
+    ("fused_terms", "atmospheric", "_fused_terms", "collocation_terms"),  # compiled, default
     ("node_placement", "outer", "_node_shift", None),
     ("segments", "outer", "build_segments", None),
     ("anderson", "outer", "_anderson", None),
@@ -177,13 +178,15 @@ def solve_split(pairs) -> dict:
 
     The parts are the outer loop's calls: a top-level part counts only outside the other
     top-level parts (no time is counted twice), a sub-part only inside its parent
-    (``nodal_models``: the gravity and aero/atmosphere models at the nodes, inside the
-    collocation terms), so the parts and ``other`` (the rest: the outer loop's own work,
+    (inside the collocation terms: ``fused_terms``, the one compiled call of the default
+    model's terms, nodal models included, and ``nodal_models``, the gravity and
+    aero/atmosphere models at the nodes where a wind model, J2 or the linear / Simpson
+    terms need Python around them), so the parts and ``other`` (the rest: the outer loop's own work,
     set-up, warm start) add up to ``total``. The functions are wrapped in timers for the
     measurement only and put back afterwards; the first pass is a warm-up."""
-    from ascent_guidance.core import outer, solve
+    from ascent_guidance.core import atmospheric, outer, solve
     from ascent_guidance.core.atmospheric import CollocationTerms
-    owners = {"outer": outer, "CollocationTerms": CollocationTerms}
+    owners = {"outer": outer, "CollocationTerms": CollocationTerms, "atmospheric": atmospheric}
     top_labels = {p[0] for p in SPLIT_PARTS if p[3] is None}
     acc = dict.fromkeys([p[0] for p in SPLIT_PARTS], 0.0)
     active: list = []          # labels of the timed calls in progress

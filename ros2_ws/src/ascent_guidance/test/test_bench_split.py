@@ -5,12 +5,12 @@ import pytest
 
 from ascent_guidance import bench
 from ascent_guidance.core import Environment, GuidanceProblem, solve
-from ascent_guidance.core import outer
+from ascent_guidance.core import atmospheric, outer
 from ascent_guidance.core.atmospheric import CollocationTerms
 from ascent_guidance.core.errors import GuidanceInputError
 from vehicle_sim.vehicle import load_vehicle
 
-OWNERS = {"outer": outer, "CollocationTerms": CollocationTerms}
+OWNERS = {"outer": outer, "CollocationTerms": CollocationTerms, "atmospheric": atmospheric}
 
 
 def originals():
@@ -31,11 +31,13 @@ def test_split_of_a_solve(vacuum_launch):
     assert originals() == before
     ref = solve(vacuum_launch)
     assert sp["outer_iterations"] == ref.outer_iterations
-    # every part the vacuum solve runs was timed (the nodal models: inverse-square gravity)
-    for k in ("inner_newton", "collocation_terms", "nodal_models", "segments",
+    # every part the vacuum solve runs was timed (the fused terms: inverse-square gravity;
+    # the separate nodal models only where a wind model or J2 needs them)
+    for k in ("inner_newton", "collocation_terms", "fused_terms", "segments",
               "mass_costate", "anderson"):
         assert sp[k] > 0.0, k
-    assert sp["nodal_models"] <= sp["collocation_terms"]
+    assert sp["nodal_models"] == 0.0
+    assert sp["fused_terms"] <= sp["collocation_terms"]
 
 
 def test_wrappers_are_put_back_when_a_solve_raises():

@@ -53,10 +53,11 @@ from vehicle_sim.winds import make_wind
 
 from vehicle_sim.jit import njit
 
-from .grid import monitor_points
+from .grid import SUBSTEPS, _monitor_points, _monitor_values, monitor_points
 from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
 from .slopes import MODEL, RL10Exit, _blend_many
 from .segments import PH_LIMIT, aero_pv, phase_drag
+from .vacuum import coll_arrays
 
 
 @njit
@@ -262,6 +263,11 @@ class CollocationTerms:
         self.k_start = None
         self._prefetched = None      # monitor forces evaluated with the nodes (nodal)
         self._monitor_pts = None     # (seg, traj, coll, points) of monitor_points
+        self._kept = None            # (seg, traj, coll, monitor) computed with raw_terms
+        self._packed = None          # (raw, pack(raw)) of the last raw_terms
+        # the paper's constant terms in one compiled call (:func:`_fused_terms`) unless a
+        # model needs Python around the nodal kernel (a wind model, the J2 term)
+        self.fused = self.wind is None and not (gravity == "inverse-square" and vehicle.j2)
         # the RL10 exit-pressure term of the jump (PAPER_NOTES 1)
         self.p_rl10 = RL10Exit(vehicle.Ae2 / sc.W, sc.r) if atmosphere else None
         # (mu, omega_e vector, r_e, S) for the compiled nodal models
@@ -328,14 +334,7 @@ class CollocationTerms:
                             n_grad, sc.r, sc.v, sc.W, sc.g, *self._model, *MODEL, *aero)
         status, bad = out[9], out[10]
         out = out[:4] + (sc.pressure(out[4]), sc.pressure(out[5]) * sc.r) + out[6:]
-        if status == 1:
-            raise DynamicsError(f"{'RVP'[int(bad)]}: expected finite vectors of shape (n, 3)"
-                                + (" away from the Earth's centre" if bad == 0 else ""))
-        if status == 2:
-            raise DynamicsError("body_axis: expected a non-zero vector")
-        if status == 3:
-            raise AtmosphereError(
-                f"altitude: {bad!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
+        _raise_status(status, bad)
         return out[:9] + (status == 0 and R_nd.shape[0] > n_req,)
 
     def monitor_points(self, seg, traj, coll):
@@ -347,6 +346,20 @@ class CollocationTerms:
         pts = monitor_points(seg, traj, coll)
         self._monitor_pts = (seg, traj, coll, pts)
         return pts
+
+    def monitor_kept(self, seg, traj, coll):
+        """(monitor,) of :func:`.grid.sample_monitor` computed by the last :meth:`raw_terms`
+        for exactly these (seg, traj, coll) objects (the fused path), else None."""
+        kept = self._kept
+        if kept is not None and kept[0] is seg and kept[1] is traj and kept[2] is coll:
+            return kept[3]
+        return None
+
+    def packed(self, raw):
+        """:func:`pack` of ``raw``: the vector the fused path assembled with it, if it is
+        the last :meth:`raw_terms` result."""
+        last = self._packed
+        return last[1] if last is not None and last[0] is raw else pack(raw)
 
     def forces(self, t_nd, R_nd, V_nd, P_nd):
         """(A, N 1_n, p_a) of :meth:`nodal` (atmosphere on) for the node-placement monitor
@@ -391,6 +404,8 @@ class CollocationTerms:
         ``prefetch_monitor``: the node-placement monitor will be sampled along this
         trajectory (:func:`.grid.sample_monitor`, same ``coll``): its points go through
         the same model calls as the nodes (:meth:`nodal`, ``extra``)."""
+        if self.fused and not (self.linear or self.simpson):
+            return self._fused_raw(seg, traj, lam_nodes, coll, prefetch_monitor)
         nv = self.nv
         kind = seg.kind
         lim = kind == PH_LIMIT
@@ -449,6 +464,39 @@ class CollocationTerms:
                                                    -1 if seg.k_a is None else seg.k_a, simpson)
         return dict(ends, D_l=D_l, D_r=D_r, A_bar=A_bar, D_a=D_a, D_f=D_f,
                     PpV_f=np.array([traj.P[-1] @ na.gc[N - 1]]))
+
+    def _fused_raw(self, seg, traj, lam_nodes, coll, prefetch_monitor):
+        """:meth:`raw_terms` of the paper's constant terms (no wind model, no J2) in one
+        compiled call (:func:`_fused_terms`): the nodal models at the nodes and at the
+        monitor's points (``prefetch_monitor``), the interval terms, their packed vector
+        (:meth:`packed`) and the monitor (:meth:`monitor_kept`); the same numbers as the
+        separate calls."""
+        sc, nv = self.sc, self.nv
+        self._prefetched = self._kept = None
+        if prefetch_monitor and not self.atmosphere:      # (no monitor without atmosphere)
+            self.monitor_points(seg, traj, coll)
+        with_mon = bool(prefetch_monitor and self.atmosphere)
+        grav = 1 if self.gravity == "inverse-square" else 0
+        aero = self.aero.tables() if self.atmosphere else _NO_AERO
+        out = _fused_terms(seg.kind, seg.m, seg.t, seg.tau, seg.f, seg.f_end, traj.R, traj.V,
+                           traj.P, traj.W, np.asarray(lam_nodes, dtype=float),
+                           -1 if seg.k_a is None else seg.k_a, with_mon, *coll_arrays(coll),
+                           nv.Ae1, nv.Ae2, nv.c1, SUBSTEPS, grav, self.atmosphere, sc.r, sc.v,
+                           sc.W, sc.g, sc.r ** 2, *self._model, *MODEL, *aero)
+        (go, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, gc_f, n_mon, pts, edges, M, mon_ok,
+         status, bad) = out
+        if with_mon:      # the monitor's points, as monitor_points keeps them
+            self._monitor_pts = (seg, traj, coll, pts if n_mon else None)
+        _raise_status(status, bad)
+        PpV_f = traj.P[-1] @ gc_f
+        go[-1] = PpV_f
+        raw = {"pV_l": a_p, "pV_r": a_p, "qV_l": a_v, "qV_r": a_v, "qR_l": a_r, "qR_r": a_r,
+               "D_l": D_l, "D_r": D_r, "A_bar": A_bar, "D_a": D_a, "D_f": D_f,
+               "PpV_f": np.array([PpV_f])}
+        self._packed = (raw, go)
+        if n_mon and status == 0:
+            self._kept = (seg, traj, coll, ((edges, M) if mon_ok else None,))
+        return raw
 
     # --- homotopy gain of Eq. 42 ---------------------------------------------------------
     def gain(self, st, k, dt_co):
@@ -520,6 +568,96 @@ def _constant_terms(kind, m, P, lam, A, pa, N1n, gc, gV, gR, dpa, one_r, GP, Ae1
     a_r = 0.5 * (qR[:n] + qR[n:])
     D_l, D_r, A_bar, D_a, D_f = _mass_law_data(kind, D[:n], D[n:], A, pa, Ae1, k_a, False)
     return a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f
+
+
+def _raise_status(status, bad):
+    """The error of a :func:`_nodal_fields` status at a required point (none for 0, 4)."""
+    if status == 1:
+        raise DynamicsError(f"{'RVP'[int(bad)]}: expected finite vectors of shape (n, 3)"
+                            + (" away from the Earth's centre" if bad == 0 else ""))
+    if status == 2:
+        raise DynamicsError("body_axis: expected a non-zero vector")
+    if status == 3:
+        raise AtmosphereError(
+            f"altitude: {bad!r} m out of range [{H_FLOOR:g}, inf) of the US76 model")
+
+
+@njit
+def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, pr, qvl, qvr,
+                 qrl, qrr, with_q, Ae1, Ae2, c1, substeps, grav, atmos, r_s, v_s, W_s, g_s, r2,
+                 mu, om, r_e, S, kinks, blend, lefts, widths, coef, ceil, breaks, flat, h_min,
+                 h_max, cn_scale, ca_scale):
+    """The fused path of :meth:`CollocationTerms.raw_terms` (no wind model, gravity 0 or 1
+    of :func:`_nodal_fields`): with ``with_mon`` the monitor's points
+    (:func:`.grid._monitor_points` with the arguments of :func:`.grid.monitor_args`: the
+    intervals of phases 1 and 2, which come first), the nodal models at the N nodes and
+    those points, the pressures made nondimensional as Scales.pressure does (``r2`` =
+    r_bar^2), :func:`_constant_terms`, the packed vector of atmospheric.pack (its last
+    entry, P.p_V at t_f, left to the caller: the product of P(t_f) and the returned
+    g_c(t_f) is numpy's), and the monitor of :func:`.grid._monitor_values` from the points'
+    forces. Returns (packed, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, g_c(t_f), the
+    monitor's interval count, its points (ts, Rs, Vs, Ps), edges, M, monitor usable,
+    status, bad) with the status and bad value of :func:`_nodal_fields`."""
+    N = R.shape[0]
+    n = N - 1
+    n_mon = 0
+    if with_mon:
+        for i in range(n):
+            n_mon += kind[i] != PH_LIMIT
+    if n_mon > 0:
+        z = np.zeros((n_mon, 3))
+        ts, Rs, Vs, Ps = _monitor_points(
+            t[:n_mon + 1], tau[:n_mon], f[:n_mon + 1], f_end[:n_mon], R[:n_mon + 1],
+            V[:n_mon + 1], P[:n_mon + 1], W[:n_mon + 1], pl[:n_mon] if with_q else z,
+            pr[:n_mon] if with_q else z, qvl[:n_mon], qvr[:n_mon], qrl[:n_mon], qrr[:n_mon],
+            with_q, substeps)
+    else:
+        ts, Rs, Vs, Ps = np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
+    pts = (ts, Rs, Vs, Ps)
+    K = ts.size
+    Ra = np.empty((N + K, 3))
+    Va = np.empty((N + K, 3))
+    Pa = np.empty((N + K, 3))
+    for i in range(N):
+        for c in range(3):
+            Ra[i, c], Va[i, c], Pa[i, c] = R[i, c], V[i, c], P[i, c]
+    for i in range(K):
+        for c in range(3):
+            Ra[N + i, c], Va[N + i, c], Pa[N + i, c] = Rs[i, c], Vs[i, c], Ps[i, c]
+    A, N1n, gV, gR, pa, dpa, gc, GP, one_r, status, bad = _nodal_fields(
+        Ra, Va, Pa, _EMPTY3, _EMPTY33, _EMPTY3, _EMPTY3, grav, atmos, N, N, r_s, v_s, W_s,
+        g_s, mu, om, r_e, S, kinks, blend, lefts, widths, coef, ceil, breaks, flat, h_min,
+        h_max, cn_scale, ca_scale)
+    go = np.empty(20 * n + 3)
+    no = np.zeros(0)
+    if status != 0 and status != 4:
+        e3 = np.zeros((0, 3))
+        return (go, e3, e3, e3, no, no, no, no, no, np.zeros(3), n_mon, pts, no, no, False,
+                status, bad)
+    for i in range(N + K):
+        pa[i] = pa[i] * r2 / W_s
+        dpa[i] = dpa[i] * r2 / W_s * r_s
+    a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f = _constant_terms(
+        kind, m, P, lam, A[:N], pa[:N], N1n[:N], gc[:N], gV[:N], gR[:N], dpa[:N], one_r[:N],
+        GP[:N], Ae1, Ae2, c1, k_a)
+    go = np.empty(20 * n + A_bar.size + 3)
+    j = 0
+    for blk in (a_p, a_p, a_v, a_v, a_r, a_r):
+        for i in range(n):
+            for c in range(3):
+                go[j] = blk[i, c]
+                j += 1
+    for blk1 in (D_l, D_r, A_bar, D_a, D_f):
+        for i in range(blk1.size):
+            go[j] = blk1[i]
+            j += 1
+    edges, M, mon_ok = no, no, False
+    if n_mon > 0 and status == 0:
+        edges, M, mon_ok = _monitor_values(t[:n_mon + 1], tau[:n_mon], m[:n_mon + 1],
+                                           kind[:n_mon], ts, Ps, A[N:], N1n[N:], pa[N:], Ae1,
+                                           Ae2, substeps)
+    return (go, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, gc[N - 1].copy(), n_mon, pts, edges,
+            M, mon_ok, status, bad)
 
 
 @njit

@@ -82,6 +82,9 @@ def sample_monitor(terms, nv, seg, traj, coll=None):
     (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r) the solution was propagated with (None: vacuum)."""
     if terms is None or not terms.atmosphere:
         return None
+    kept = terms.monitor_kept(seg, traj, coll)      # computed with the collocation terms
+    if kept is not None:
+        return kept[0]
     pts = terms.monitor_points(seg, traj, coll)     # = monitor_points (kept by terms)
     if pts is None:
         return None

@@ -278,7 +278,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                 msg = f"outer iteration {k}: model evaluation failed ({exc})"
                 break
             x = terms.gain(st, k, dt_co)
-            go = pack(raw)
+            go = terms.packed(raw)      # (= pack(raw))
             # st.filt set by the last iteration: its packed vector is the one it came from
             yo = (np.zeros_like(go) if st.filt is None else
                   filt_packed[1] if filt_packed[0] is st.filt else pack(st.filt))

@@ -351,7 +351,9 @@ def _initial_on_limit(problem, nv, sc, terms) -> bool:
     D = 0.0
     if problem.environment.atmosphere:
         R, V = problem.R0 / sc.r, problem.V0 / sc.v
-        u = V - np.cross(nv.omega_e, R)
+        w = nv.omega_e                    # u = V - omega_e x R (np.cross, its operations)
+        u = V - np.array([w[1] * R[2] - w[2] * R[1], w[2] * R[0] - w[0] * R[2],
+                          w[0] * R[1] - w[1] * R[0]])
         b = u if np.linalg.norm(u) > 1e-9 else R
         na = terms.nodal(np.array([problem.t0 / sc.t]), R[None], V[None], b[None])
         D = float(na.A[0] + nv.Ae1 * na.pa[0])
