@@ -201,7 +201,7 @@ class SolveOptions:
     @classmethod
     def from_any(cls, options) -> "SolveOptions":
         if options is None:
-            return cls()
+            return _DEFAULT_OPTIONS if cls is SolveOptions else cls()
         if isinstance(options, SolveOptions):
             return options
         if not isinstance(options, dict):
@@ -253,6 +253,9 @@ class GuidanceProblem:
                 or not NODES_RANGE[0] <= n <= NODES_RANGE[1]:
             raise GuidanceInputError(f"nodes: {n!r} not an integer in [{NODES_RANGE[0]}, {NODES_RANGE[1]}]")
         self.nodes = int(n)
+
+
+_DEFAULT_OPTIONS = SolveOptions()     # (frozen: one validated instance for options=None)
 
 
 INEXACT = 1e-3   # inner tolerance relative to the outer-loop change (inexact Newton)

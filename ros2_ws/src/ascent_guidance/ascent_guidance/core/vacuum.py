@@ -315,7 +315,8 @@ def costates_at(t_nodes, P, W, coll_q, t, scale=1.0):
 
 def costate_at(t_nodes, P, W, coll_q, t: float):
     """(P, W = -Q) at one time t, closed form from the nearest node at or before t."""
-    j = int(np.clip(np.searchsorted(t_nodes, t, side="right") - 1, 0, t_nodes.size - 2))
+    # (= np.clip of the index, on Python ints)
+    j = min(max(int(np.searchsorted(t_nodes, t, side="right")) - 1, 0), t_nodes.size - 2)
     d = t - t_nodes[j]
     z = (P[j] + 1j * W[j]) * np.exp(-1j * d)
     if coll_q is not None:

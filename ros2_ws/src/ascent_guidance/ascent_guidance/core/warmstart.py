@@ -167,10 +167,14 @@ def remap_filtered(filt: dict, tn_old, kind_old, seg) -> dict:
     idx = _map_intervals(tn_old, kind_old, seg.t_mid, seg.kind)
     n = seg.tau.size
     new = {}
+    ok = idx >= 0
+    every = bool(ok.all())
     for k in INTERVAL_KEYS:
         old = np.asarray(filt[k])
+        if every:                   # (the common case: the same values, one gather)
+            new[k] = np.asarray(old[idx], dtype=float)
+            continue
         arr = np.zeros((n,) + old.shape[1:])
-        ok = idx >= 0
         arr[ok] = old[idx[ok]]
         new[k] = arr
     lim_old = np.nonzero(kind_old == PH_LIMIT)[0]
