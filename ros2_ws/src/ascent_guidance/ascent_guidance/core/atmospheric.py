@@ -704,12 +704,22 @@ def pack(d) -> np.ndarray:
     return np.concatenate([d[k].ravel() for k in KEYS])
 
 
-def unpack(x: np.ndarray, like) -> dict:
-    """:func:`pack` inverted: views of ``x`` shaped as the arrays of ``like``."""
-    out, i = {}, 0
+def unpack(x: np.ndarray, like, layout=None) -> dict:
+    """:func:`pack` inverted: views of ``x`` shaped as the arrays of ``like`` (``layout``:
+    :func:`unpack_layout` of ``like``, when the caller keeps it)."""
+    out = {}
+    for k, i, j, shape in (unpack_layout(like) if layout is None else layout):
+        out[k] = x[i:j] if shape is None else x[i:j].reshape(shape)
+    return out
+
+
+def unpack_layout(like) -> list:
+    """(key, start, stop, shape or None for a 1-D array) of each array of ``like`` in the
+    packed vector (:func:`pack`)."""
+    out, i = [], 0
     for k in KEYS:
         v = like[k]
-        out[k] = x[i:i + v.size].reshape(v.shape)
+        out.append((k, i, i + v.size, None if v.ndim == 1 else v.shape))
         i += v.size
     return out
 

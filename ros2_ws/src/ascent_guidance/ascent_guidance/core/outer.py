@@ -188,7 +188,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     ``terms``: None (pure vacuum) or a :class:`.atmospheric.CollocationTerms`.
     Model errors (e.g. an iterate below the atmosphere table) end the loop with ok=False.
     """
-    from .atmospheric import apply_filtered, pack, unpack
+    from .atmospheric import apply_filtered, pack, unpack, unpack_layout
     n_newton = 0
     newton_failed = False
     hist: list = []
@@ -202,6 +202,8 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     k = 0
     its: list = []
     filt_packed = (None, None)       # (st.filt, pack(st.filt)) when this loop set st.filt
+    betas: dict = {}                 # Anderson mixing vectors by (size, x, n2, nM)
+    layout = (None, None)            # (st.raw, its unpack layout)
     phase = "vacuum" if terms is None else "atmosphere"
     for k in range(1, opts["max_outer_iterations"] + 1):
         seg = build_segments(nv, t0, m0, rl10_on, on_limit, st.t_co, st.counts, n_intervals,
@@ -257,8 +259,8 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             its.append(_iterate(phase, opts.get("refresh", 0.0), seg, tr, nr, res_max))
             break
         d_lam = dt_co = 0.0
-        y = [np.zeros(0)]
-        g = [np.zeros(0)]
+        y = [_EMPTY]
+        g = [_EMPTY]
         if seg.k_co is not None:
             d_lam = lam[seg.k_co] - st.lam_m_co
             # Eq. 41: dt_co = (h_RL10 - h_co) / (V_co . 1_R)
@@ -340,10 +342,14 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             st.grid = g_new
         yv, gv = np.concatenate(y), np.concatenate(g)
         # mixing: 1 for t_co, lambda_m (the full Eq. 41 step) and the monitor, x for the rest
-        beta = np.full(yv.size, float(x))
-        beta[:n2] = 1.0
-        if nM:
-            beta[yv.size - nM:] = 1.0
+        # (one array per layout and gain: the Anderson step only reads it)
+        bkey = (yv.size, float(x), n2, nM)
+        beta = betas.get(bkey)
+        if beta is None:
+            beta = betas[bkey] = np.full(yv.size, float(x))
+            beta[:n2] = 1.0
+            if nM:
+                beta[yv.size - nM:] = 1.0
         if not opts["accelerate"] or mode is None or mode != acc_mode:
             acc.clear()
         acc_mode = mode
@@ -364,7 +370,9 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
         if n2:
             st.t_co, st.lam_m_co = float(yn[0]), float(yn[1])
         if terms is not None:
-            st.filt = unpack(yn[n2:], st.raw)
+            if layout[0] is not st.raw:
+                layout = (st.raw, unpack_layout(st.raw))
+            st.filt = unpack(yn[n2:], st.raw, layout[1])
             filt_packed = (st.filt, yn[n2:])
             apply_filtered(st, st.filt)
     if last is None:
@@ -506,6 +514,7 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
 
 
 _NO_GRAM = np.zeros((0, 0))
+_EMPTY = np.zeros(0)
 
 
 @njit
