@@ -56,7 +56,8 @@ from vehicle_sim.jit import njit
 from .grid import SUBSTEPS, _monitor_points, _monitor_values, monitor_points
 from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
 from .slopes import MODEL, RL10Exit, _blend_many
-from .segments import PH_LIMIT, aero_pv, phase_drag
+from .equidistribution import ALPHA_FLOOR, EXPONENT
+from .segments import PH_LIMIT, _node_times, aero_pv, phase_drag
 from .vacuum import coll_arrays
 
 
@@ -355,6 +356,15 @@ class CollocationTerms:
             return kept[3]
         return None
 
+    def kept_shift(self, seg, monitor):
+        """The largest node move max |node_times(seg, monitor) - seg.t| computed with the
+        monitor by the fused path, if ``monitor`` is the one it kept for ``seg``, else
+        None."""
+        kept = self._kept
+        if kept is not None and kept[0] is seg and monitor is not None and kept[3][0] is monitor:
+            return kept[4]
+        return None
+
     def packed(self, raw):
         """:func:`pack` of ``raw``: the vector the fused path assembled with it, if it is
         the last :meth:`raw_terms` result."""
@@ -482,9 +492,11 @@ class CollocationTerms:
                            traj.P, traj.W, np.asarray(lam_nodes, dtype=float),
                            -1 if seg.k_a is None else seg.k_a, with_mon, *coll_arrays(coll),
                            nv.Ae1, nv.Ae2, nv.c1, SUBSTEPS, grav, self.atmosphere, sc.r, sc.v,
-                           sc.W, sc.g, sc.r ** 2, *self._model, *MODEL, *aero)
+                           sc.W, sc.g, sc.r ** 2, *self._model, *MODEL, *aero,
+                           np.array(seg.phases, dtype=np.int64),
+                           np.array(seg.counts, dtype=np.int64), ALPHA_FLOOR, EXPONENT)
         (go, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, gc_f, n_mon, pts, edges, M, mon_ok,
-         status, bad) = out
+         shift, status, bad) = out
         if with_mon:      # the monitor's points, as monitor_points keeps them
             self._monitor_pts = (seg, traj, coll, pts if n_mon else None)
         _raise_status(status, bad)
@@ -495,7 +507,8 @@ class CollocationTerms:
                "PpV_f": np.array([PpV_f])}
         self._packed = (raw, go)
         if n_mon and status == 0:
-            self._kept = (seg, traj, coll, ((edges, M) if mon_ok else None,))
+            mon = (edges, M) if mon_ok else None
+            self._kept = (seg, traj, coll, (mon,), shift)
         return raw
 
     # --- homotopy gain of Eq. 42 ---------------------------------------------------------
@@ -586,7 +599,7 @@ def _raise_status(status, bad):
 def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, pr, qvl, qvr,
                  qrl, qrr, with_q, Ae1, Ae2, c1, substeps, grav, atmos, r_s, v_s, W_s, g_s, r2,
                  mu, om, r_e, S, kinks, blend, lefts, widths, coef, ceil, breaks, flat, h_min,
-                 h_max, cn_scale, ca_scale):
+                 h_max, cn_scale, ca_scale, phases, counts, floor, exponent):
     """The fused path of :meth:`CollocationTerms.raw_terms` (no wind model, gravity 0 or 1
     of :func:`_nodal_fields`): with ``with_mon`` the monitor's points
     (:func:`.grid._monitor_points` with the arguments of :func:`.grid.monitor_args`: the
@@ -595,9 +608,11 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
     r_bar^2), :func:`_constant_terms`, the packed vector of atmospheric.pack (its last
     entry, P.p_V at t_f, left to the caller: the product of P(t_f) and the returned
     g_c(t_f) is numpy's), and the monitor of :func:`.grid._monitor_values` from the points'
-    forces. Returns (packed, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, g_c(t_f), the
-    monitor's interval count, its points (ts, Rs, Vs, Ps), edges, M, monitor usable,
-    status, bad) with the status and bad value of :func:`_nodal_fields`."""
+    forces, with the largest move of a node it causes (:func:`.segments._node_times` for
+    the phases and counts of the segments; 0 when the monitor is not usable). Returns
+    (packed, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, g_c(t_f), the monitor's interval
+    count, its points (ts, Rs, Vs, Ps), edges, M, monitor usable, node move, status, bad)
+    with the status and bad value of :func:`_nodal_fields`."""
     N = R.shape[0]
     n = N - 1
     n_mon = 0
@@ -633,7 +648,7 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
     if status != 0 and status != 4:
         e3 = np.zeros((0, 3))
         return (go, e3, e3, e3, no, no, no, no, no, np.zeros(3), n_mon, pts, no, no, False,
-                status, bad)
+                0.0, status, bad)
     for i in range(N + K):
         pa[i] = pa[i] * r2 / W_s
         dpa[i] = dpa[i] * r2 / W_s * r_s
@@ -651,13 +666,21 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
         for i in range(blk1.size):
             go[j] = blk1[i]
             j += 1
-    edges, M, mon_ok = no, no, False
+    edges, M, mon_ok, shift = no, no, False, 0.0
     if n_mon > 0 and status == 0:
         edges, M, mon_ok = _monitor_values(t[:n_mon + 1], tau[:n_mon], m[:n_mon + 1],
                                            kind[:n_mon], ts, Ps, A[N:], N1n[N:], pa[N:], Ae1,
                                            Ae2, substeps)
+        if mon_ok:     # (= outer._amax of the node times and t)
+            tn = _node_times(t, phases, counts, True, edges, M, floor, exponent)
+            for i in range(N):
+                d = abs(tn[i] - t[i])
+                if d > shift or d != d:
+                    shift = d
+                    if d != d:
+                        break
     return (go, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, gc[N - 1].copy(), n_mon, pts, edges,
-            M, mon_ok, status, bad)
+            M, mon_ok, shift, status, bad)
 
 
 @njit

@@ -203,7 +203,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     its: list = []
     filt_packed = (None, None)       # (st.filt, pack(st.filt)) when this loop set st.filt
     betas: dict = {}                 # Anderson mixing vectors by (size, x, n2, nM)
-    layout = (None, None)            # (st.raw, its unpack layout)
+    layout = (None, None)            # (key, unpack layout of st.raw)
     phase = "vacuum" if terms is None else "atmosphere"
     for k in range(1, opts["max_outer_iterations"] + 1):
         seg = build_segments(nv, t0, m0, rl10_on, on_limit, st.t_co, st.counts, n_intervals,
@@ -292,7 +292,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
         hist.append((k, nr.iterations, res_max, dt_co, d_lam, d_coll, x))
         its.append(_iterate(phase, 0.0 if terms is None else x, seg, tr, nr, res_max))
         g_new, shift = (_node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr,
-                                    opts)
+                                    opts, terms)
                         if nr.ok and _near(dt_co, d_lam, d_coll, coll_scale, x, terms, opts,
                                            TRACK_LOOSENESS) else (None, 0.0))
         stationary = (abs(dt_co) <= opts["tol_time"] and abs(d_lam) <= opts["tol_lambda_m"]
@@ -370,8 +370,10 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
         if n2:
             st.t_co, st.lam_m_co = float(yn[0]), float(yn[1])
         if terms is not None:
-            if layout[0] is not st.raw:
-                layout = (st.raw, unpack_layout(st.raw))
+            # (the layout follows from the interval count and the limit arc's)
+            lkey = (st.raw["pV_l"].shape, st.raw["A_bar"].size)
+            if layout[0] != lkey:
+                layout = (lkey, unpack_layout(st.raw))
             st.filt = unpack(yn[n2:], st.raw, layout[1])
             filt_packed = (st.filt, yn[n2:])
             apply_filtered(st, st.filt)
@@ -394,7 +396,7 @@ TRACK_LOOSENESS = 1e6      # monitor tracking starts at the outer tolerances x t
 NODE_SHIFT_TOL = 1.0       # monitor tracking: nodes stationary to this x tol_time
 
 
-def _node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr, opts):
+def _node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr, opts, terms=None):
     """Monitor tracking (``opts["monitor"]``, after the first re-placement): the monitor of
     :mod:`.grid` sampled along this iterate and the largest move of a node it causes
     (same t_co, counts, lagged D_a and A_bar), or (None, 0.0). With it the converged node
@@ -408,6 +410,9 @@ def _node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr, opts):
     g = mon(seg, tr, st.coll)
     if g is None:
         return None, 0.0
+    shift = None if terms is None else terms.kept_shift(seg, g)
+    if shift is not None:           # computed with the collocation terms (the same numbers)
+        return g, shift
     # the nodes build_segments would place with g for this iterate's phases (same t_co,
     # counts, lagged D_a and A_bar, so the same phase bounds)
     return g, _amax(node_times(seg, g), seg.t)

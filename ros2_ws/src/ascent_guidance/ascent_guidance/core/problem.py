@@ -494,7 +494,8 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
         if warm:
             st = _ws.warm_state(data, problem, nv, sc, t0, m0, rl10_ahead, on_limit, terms,
                                 _cold_state(problem, nv, sc, rl10_ahead, on_limit)
-                                if pre_ran else st, counts=counts)
+                                if pre_ran else st, counts=counts,
+                                interpolate=not opt.warm_inner_only)
             if equi and st.grid is None and not opt.warm_inner_only:
                 o["regrid"] = monitor        # no monitor carried: place nodes as cold
         if monitor is not None and not opt.warm_inner_only:

@@ -10,7 +10,13 @@ for its A_bar, the values of the interval containing the midpoint). Measured on 
 re-solves of a case 1 flight (12 nodes): 256 outer iterations in all, median 11, with the
 values of the interval containing the midpoint everywhere; 252, median 10, interpolated
 (linearly only: 255; on the limit arc too: 251, but a re-solve from a solution's own state
-then no longer starts from its own terms). The homotopy is skipped (x = SolveOptions.warm_x_max from the first outer iteration). The node-placement monitor
+then no longer starts from its own terms). Inner-loop-only updates (SolveOptions.
+warm_inner_only, the paper's Sec. IV.B, which solve with the lagged terms as they are) keep
+the values of the interval containing the midpoint: with interpolated ones their result
+came out mixed (perturbed states at the launch solution's nodes 2, 3, 4, uniform nodes:
+final speed 10.3, 7.6, 8.7 m/s off the full re-solve, against 7.4, 11.5, 17.7), and the
+refresh test of test_core_problem (node 2) no longer met its measured factor. The homotopy
+is skipped (x = SolveOptions.warm_x_max from the first outer iteration). The node-placement monitor
 of :mod:`.grid` travels with the solution (key "grid", optional: without it the re-solve
 places its nodes as a cold solve does; with SolveOptions.node_grid = 'uniform' it uses equal
 intervals per phase) and is re-sampled along the re-solve's own solution (outer._node_shift).
@@ -166,22 +172,23 @@ def _map_kernel(tn_old, kind_old, t_mid_new, kind_new):
 
 
 @njit
-def _carry(tm_old, kind_old, old, tm_new, kind_new, idx):
+def _carry(tm_old, kind_old, old, tm_new, kind_new, idx, interpolate=True):
     """The interval values ``old`` (rows: old intervals with midpoints tm_old, phases
     kind_old; columns: components) at the new intervals (midpoints tm_new, phases
     kind_new): interpolated in time between the midpoints of the old intervals of the same
     phase (held beyond the first and last), logarithmically where a component keeps one
     strict sign over that phase (the atmospheric terms scale with the density, about
     exponential in time along the ascent), linearly otherwise; a phase with one old interval
-    gives its value, one with none zeros; on the limit arc the value of the old interval
-    ``idx`` (:func:`_map_intervals`: containing the midpoint; < 0: none, zeros)."""
+    gives its value, one with none zeros; on the limit arc (and everywhere when not
+    ``interpolate``) the value of the old interval ``idx`` (:func:`_map_intervals`:
+    containing the midpoint; < 0: none, zeros)."""
     n, nc = tm_new.size, old.shape[1]
     out = np.zeros((n, nc))
     for i in range(n):
         if idx[i] < 0:
             continue
         ph = kind_new[i]
-        if ph == PH_LIMIT:
+        if ph == PH_LIMIT or not interpolate:
             # the limit arc: the values of the old interval containing the midpoint (its
             # intervals follow from the final mass and the lagged A_bar, which the warm
             # start's segments do not have yet: their midpoints are not those of the
@@ -223,20 +230,25 @@ def _carry(tm_old, kind_old, old, tm_new, kind_new, idx):
     return out
 
 
-def remap_filtered(filt: dict, tn_old, kind_old, seg) -> dict:
+def remap_filtered(filt: dict, tn_old, kind_old, seg, interpolate: bool = True) -> dict:
     """The filtered collocation data ``filt`` of intervals (tn_old, kind_old) carried over
     to the intervals of ``seg``: the interval values interpolated in time within each thrust
-    phase (:func:`_carry`); the limit-arc A_bar from the old interval containing the new
+    phase (:func:`_carry`; ``interpolate`` False: those of the old interval containing the
+    new midpoint); the limit-arc A_bar from the old interval containing the new
     midpoint (nearest one otherwise); the scalars D_a, D_f, PpV_f unchanged."""
     idx = _map_intervals(tn_old, kind_old, seg.t_mid, seg.kind)
     tn_old = np.asarray(tn_old, dtype=float)
     kind_old = np.asarray(kind_old, dtype=np.int64)
     tm_old = 0.5 * (tn_old[:-1] + tn_old[1:])
-    new = {}
-    for k in INTERVAL_KEYS:
-        old = np.asarray(filt[k], dtype=float)
-        new[k] = _carry(tm_old, kind_old, old.reshape(old.shape[0], -1), seg.t_mid,
-                        seg.kind, idx).reshape((seg.tau.size,) + old.shape[1:])
+    # all interval values side by side (columns), carried in one call
+    olds = [np.asarray(filt[k], dtype=float) for k in INTERVAL_KEYS]
+    cols = [o.reshape(o.shape[0], -1) for o in olds]
+    out = _carry(tm_old, kind_old, np.hstack(cols), seg.t_mid, seg.kind, idx, interpolate)
+    new, j = {}, 0
+    for k, o, c in zip(INTERVAL_KEYS, olds, cols):
+        new[k] = np.ascontiguousarray(out[:, j:j + c.shape[1]]).reshape(
+            (seg.tau.size,) + o.shape[1:])
+        j += c.shape[1]
     lim_old = np.nonzero(kind_old == PH_LIMIT)[0]
     pos = {j: i for i, j in enumerate(lim_old)}
     lim_new = np.nonzero(seg.kind == PH_LIMIT)[0]
@@ -251,7 +263,8 @@ def remap_filtered(filt: dict, tn_old, kind_old, seg) -> dict:
     return new
 
 
-def warm_state(data, problem, nv, sc, t0, m0, rl10_ahead, on_limit, terms, cold, counts=None):
+def warm_state(data, problem, nv, sc, t0, m0, rl10_ahead, on_limit, terms, cold, counts=None,
+               interpolate=True):
     """Outer-loop start from a previous solution (falls back to ``cold`` where it has none).
 
     ``counts``: the interval split per phase to use (that of a cold solve from this state,
@@ -271,7 +284,7 @@ def warm_state(data, problem, nv, sc, t0, m0, rl10_ahead, on_limit, terms, cold,
     seg = build_segments(nv, t0, m0, rl10_ahead, on_limit, st.t_co, counts, problem.nodes - 1,
                          D_a=float(filt["D_a"][0]), grid=st.grid)
     st.counts = seg.counts
-    new = remap_filtered(filt, tn, data["kind"], seg)
+    new = remap_filtered(filt, tn, data["kind"], seg, interpolate)
     st.filt = new
     apply_filtered(st, new)
     st.homotopy_started = True
