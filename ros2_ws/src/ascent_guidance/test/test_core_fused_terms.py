@@ -14,7 +14,8 @@ import test_core_fixtures as fx  # noqa: E402
 from ascent_guidance.core.atmospheric import (KEYS, CollocationTerms, apply_filtered,  # noqa: E402
                                               pack)
 from ascent_guidance.core.grid import sample_monitor  # noqa: E402
-from ascent_guidance.core.segments import build_segments  # noqa: E402
+from ascent_guidance.core.outer import _amax  # noqa: E402
+from ascent_guidance.core.segments import build_segments, node_times  # noqa: E402
 from ascent_guidance.core.terminal import Jump, lambda_m_nodes  # noqa: E402
 from ascent_guidance.core.vacuum import propagate  # noqa: E402
 
@@ -77,6 +78,11 @@ def test_fused_terms_are_those_of_the_separate_calls(coll_form, prefetch):
         assert np.array_equal(x, y)
     # the kept monitor belongs to exactly those objects
     assert fused.monitor_kept(seg, tr, None if coll is not None else ()) is None
+    # the node move computed with it: that of the node placement for those segments
+    if prefetch:
+        assert fused.kept_shift(seg, mf) == _amax(node_times(seg, mp), seg.t)
+        assert fused.kept_shift(seg, mp) is None            # another monitor object
+    assert plain.kept_shift(seg, mp) is None
 
 
 def test_fused_terms_without_atmosphere_and_on_the_limit_arc():
@@ -100,6 +106,12 @@ def test_fused_terms_without_atmosphere_and_on_the_limit_arc():
     assert sample_monitor(fused, nv, seg2, tr2) is None
 
 
+def _flight_layout(a):
+    """A copy of ``a`` as the flight passes it: the real part of a complex array (strided),
+    so that the tests run the compiled signature of the flight."""
+    return (np.asarray(a, dtype=float) + 0j).real
+
+
 def _errors(terms, seg, tr, lam, coll):
     try:
         terms.raw_terms(seg, tr, lam, coll, prefetch_monitor=True)
@@ -114,13 +126,13 @@ def test_fused_terms_raise_the_errors_of_the_separate_calls(what):
     nv, seg, tr, lam, coll = _launch()
     tr = types.SimpleNamespace(**vars(tr))
     if what == "below_floor":
-        tr.R = tr.R.copy()
+        tr.R = _flight_layout(tr.R)
         tr.R[4] *= 0.995                          # some 30 km below the surface
     elif what == "nan_velocity":
-        tr.V = tr.V.copy()
+        tr.V = _flight_layout(tr.V)
         tr.V[2, 1] = np.nan
     else:
-        tr.P = tr.P.copy()
+        tr.P = _flight_layout(tr.P)
         tr.P[3] = 0.0
     ef, ep = _errors(fused, seg, tr, lam, coll), _errors(plain, seg, tr, lam, coll)
     assert ef is not None and ef == ep
@@ -135,7 +147,7 @@ def test_a_monitor_point_out_of_range_leaves_the_terms_and_drops_the_monitor():
     fused, plain = _pair()
     nv, seg, tr, lam, coll = _launch()
     tr = types.SimpleNamespace(**vars(tr))
-    tr.W = tr.W.copy()
+    tr.W = _flight_layout(tr.W)
     tr.W[1, 0] = np.nan
     _same_raw(fused.raw_terms(seg, tr, lam, coll, prefetch_monitor=True),
               plain.raw_terms(seg, tr, lam, coll, prefetch_monitor=True))

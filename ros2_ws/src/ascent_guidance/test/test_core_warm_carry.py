@@ -1,13 +1,22 @@
 """The warm start's carry-over of the interval values to the new intervals
-(warmstart._carry): interpolation in time between the old midpoints within each thrust
-phase, exact for an exponential of one sign (logarithmic) and for a line through zero
-(linear), held beyond the ends, never across phases. (That warm re-solves still converge to
-the cold solution from the same state: test_core_warm_consistency.)"""
+(warmstart._carry, remap_filtered): interpolation in time between the old midpoints (the
+interval means) or nodes (the end values) within each thrust phase, exact for an exponential
+of one sign (logarithmic) and for a line through zero (linear), held beyond the ends, never
+across phases; the very same values on the very same intervals; the containing interval
+without interpolation (inner-loop-only updates). (That warm re-solves still converge to the
+cold solution from the same state: test_core_warm_consistency.)"""
+import os
+import sys
+import types
+
 import numpy as np
 import pytest
 
-from ascent_guidance.core.segments import PH_BOTH, PH_LIMIT, PH_SSME
-from ascent_guidance.core.warmstart import _carry, _map_intervals
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import test_core_fixtures as fx  # noqa: E402
+from ascent_guidance.core.atmospheric import INTERVAL_KEYS, KEYS  # noqa: E402
+from ascent_guidance.core.segments import PH_BOTH, PH_LIMIT, PH_SSME, build_segments  # noqa: E402
+from ascent_guidance.core.warmstart import _carry, _map_intervals, remap_filtered  # noqa: E402
 
 
 def _case():
@@ -98,3 +107,71 @@ def test_the_limit_arc_takes_the_interval_containing_the_midpoint():
     got = _carry(_mid(tn_old), kind_old, old, tm, kind_new, idx)
     assert np.array_equal(got[1:, 0], old[idx[1:], 0])
     assert list(idx[1:]) == [1, 2, 3]
+
+
+def _launch_filt():
+    """(nv, sc, launch solution, its data, the segments rebuilt on its very intervals)."""
+    veh, sc, nv = fx.units()
+    sol = fx.launch_solution(True, 12)
+    d = sol._data
+    f = d["filt"]
+    seg = build_segments(nv, 0.0, sol.m[0] / sc.m, True, False, sol.t_co / sc.t, d["counts"],
+                         11, D_a=float(f["D_a"][0]), A_bar=f["A_bar"], grid=d["grid"])
+    assert np.array_equal(seg.t, d["t_nodes"])
+    return sol, d, seg
+
+
+@pytest.mark.parametrize("interpolate", [True, False])
+@pytest.mark.parametrize("linear", [True, False])
+def test_the_same_intervals_carry_the_very_same_values(interpolate, linear):
+    sol, d, seg = _launch_filt()
+    new = remap_filtered(d["filt"], d["t_nodes"], d["kind"], seg, interpolate, linear=linear)
+    assert list(new) == list(KEYS)
+    for k in KEYS:
+        old = np.asarray(d["filt"][k])
+        assert new[k].shape == old.shape and new[k].flags.c_contiguous, k
+        assert np.array_equal(new[k], old), k
+
+
+def test_without_interpolation_the_interval_containing_the_midpoint():
+    sol, d, seg0 = _launch_filt()
+    veh, sc, nv = fx.units()
+    k = 2                                              # a later state, other intervals
+    seg = build_segments(nv, sol.times[k] / sc.t, sol.m[k] / sc.m, True, False,
+                         sol.t_co / sc.t, None, 11)
+    idx = _map_intervals(d["t_nodes"], d["kind"], seg.t_mid, seg.kind)
+    new = remap_filtered(d["filt"], d["t_nodes"], d["kind"], seg, interpolate=False)
+    for key in INTERVAL_KEYS:
+        old = np.asarray(d["filt"][key])
+        want = np.zeros((seg.tau.size,) + old.shape[1:])
+        want[idx >= 0] = old[idx[idx >= 0]]
+        assert np.array_equal(new[key], want), key
+        assert new[key].flags.c_contiguous
+
+
+def test_end_values_are_carried_at_the_nodes():
+    # D_l / D_r (and linear terms) are values at an interval's ends: interpolated between
+    # the old nodes, at the new nodes (exact for an exponential of time in each phase)
+    tn_old = np.array([0.0, 1.0, 2.5, 4.0, 5.0, 7.0, 9.0])
+    kind_old = np.array([PH_BOTH] * 3 + [PH_SSME] * 3)
+    tn_new = np.array([0.4, 1.6, 2.8, 4.0, 5.5, 7.5, 9.0])
+    kind_new = np.array([PH_BOTH] * 3 + [PH_SSME] * 3)
+    n_old, n_new = tn_old.size - 1, tn_new.size - 1
+
+    def D(t):
+        return 5.0 * np.exp(-0.4 * t)
+
+    filt = {k: np.zeros((n_old, 3)) for k in INTERVAL_KEYS[:6]}
+    filt.update(D_l=D(tn_old[:-1]), D_r=D(tn_old[1:]), A_bar=np.zeros(0), D_a=np.zeros(1),
+                D_f=np.zeros(1), PpV_f=np.zeros(1))
+    seg = types.SimpleNamespace(t=tn_new, tau=np.diff(tn_new), kind=kind_new,
+                                t_mid=tn_new[:-1] + 0.5 * np.diff(tn_new))
+    new = remap_filtered(filt, tn_old, kind_old, seg)
+    # the new left nodes inside the old left nodes of the same phase: exact; the others held
+    for i in range(n_new):
+        lefts = tn_old[:-1][kind_old == kind_new[i]]
+        rights = tn_old[1:][kind_old == kind_new[i]]
+        if lefts[0] <= tn_new[i] <= lefts[-1]:
+            assert new["D_l"][i] == pytest.approx(D(tn_new[i]), rel=1e-13)
+        if rights[0] <= tn_new[i + 1] <= rights[-1]:
+            assert new["D_r"][i] == pytest.approx(D(tn_new[i + 1]), rel=1e-13)

@@ -264,8 +264,8 @@ class CollocationTerms:
         self.k_start = None
         self._prefetched = None      # monitor forces evaluated with the nodes (nodal)
         self._monitor_pts = None     # (seg, traj, coll, points) of monitor_points
-        self._kept = None            # (seg, traj, coll, monitor) computed with raw_terms
-        self._packed = None          # (raw, pack(raw)) of the last raw_terms
+        self._kept = None            # (seg, traj, coll, (monitor,), node move): fused path
+        self._packed = None          # (raw, pack(raw)) of the fused path's last raw_terms
         # the paper's constant terms in one compiled call (:func:`_fused_terms`) unless a
         # model needs Python around the nodal kernel (a wind model, the J2 term)
         self.fused = self.wind is None and not (gravity == "inverse-square" and vehicle.j2)
@@ -413,7 +413,12 @@ class CollocationTerms:
 
         ``prefetch_monitor``: the node-placement monitor will be sampled along this
         trajectory (:func:`.grid.sample_monitor`, same ``coll``): its points go through
-        the same model calls as the nodes (:meth:`nodal`, ``extra``)."""
+        the same model calls as the nodes (:meth:`nodal`, ``extra``; on the fused path the
+        monitor itself and its node move are computed too, :meth:`monitor_kept`,
+        :meth:`kept_shift`).
+
+        The paper's constant terms without a wind model or J2 take the fused path
+        (:meth:`_fused_raw`: one compiled call, the same numbers)."""
         if self.fused and not (self.linear or self.simpson):
             return self._fused_raw(seg, traj, lam_nodes, coll, prefetch_monitor)
         nv = self.nv
@@ -602,8 +607,8 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
                  h_max, cn_scale, ca_scale, phases, counts, floor, exponent):
     """The fused path of :meth:`CollocationTerms.raw_terms` (no wind model, gravity 0 or 1
     of :func:`_nodal_fields`): with ``with_mon`` the monitor's points
-    (:func:`.grid._monitor_points` with the arguments of :func:`.grid.monitor_args`: the
-    intervals of phases 1 and 2, which come first), the nodal models at the N nodes and
+    (:func:`.grid._monitor_points` with the arguments :func:`.grid.monitor_points` gives
+    it: the intervals of phases 1 and 2, which come first), the nodal models at the N nodes and
     those points, the pressures made nondimensional as Scales.pressure does (``r2`` =
     r_bar^2), :func:`_constant_terms`, the packed vector of atmospheric.pack (its last
     entry, P.p_V at t_f, left to the caller: the product of P(t_f) and the returned

@@ -79,7 +79,9 @@ def sample_monitor(terms, nv, seg, traj, coll=None):
     (nondimensional), or None (no atmosphere, or degenerate).
 
     ``terms``: :class:`.atmospheric.CollocationTerms`; ``coll``: the collocation terms
-    (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r) the solution was propagated with (None: vacuum)."""
+    (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r) the solution was propagated with (None: vacuum).
+    The monitor the fused collocation call computed along exactly these objects
+    (``terms.monitor_kept``) is returned as it is (the same numbers)."""
     if terms is None or not terms.atmosphere:
         return None
     kept = terms.monitor_kept(seg, traj, coll)      # computed with the collocation terms

@@ -5,8 +5,9 @@ t_co (absolute time) and the lagged mass costate are reused, and the filtered co
 terms are carried over to the new nodes at the same times: each new interval takes the
 previous solution's interval values of the same thrust phase interpolated to its midpoint
 (:func:`_carry`, in phases 1 and 2: logarithmically where a component keeps its sign over
-the phase, as the atmospheric terms, which scale with the density, do; on the limit arc, and
-for its A_bar, the values of the interval containing the midpoint). Measured on the 17 warm
+the phase, as the atmospheric terms, which scale with the density, do; values at an
+interval's ends at its nodes; on the limit arc, and for its A_bar, the values of the
+interval containing the midpoint). Measured on the 17 warm
 re-solves of a case 1 flight (12 nodes): 256 outer iterations in all, median 11, with the
 values of the interval containing the midpoint everywhere; 252, median 10, interpolated
 (linearly only: 255; on the limit arc too: 251, but a re-solve from a solution's own state
@@ -173,9 +174,9 @@ def _map_kernel(tn_old, kind_old, t_mid_new, kind_new):
 
 @njit
 def _carry(tm_old, kind_old, old, tm_new, kind_new, idx, interpolate=True):
-    """The interval values ``old`` (rows: old intervals with midpoints tm_old, phases
-    kind_old; columns: components) at the new intervals (midpoints tm_new, phases
-    kind_new): interpolated in time between the midpoints of the old intervals of the same
+    """The interval values ``old`` (rows: old intervals with the times tm_old of their
+    values, phases kind_old; columns: components) at the new intervals (times tm_new,
+    phases kind_new): interpolated in time between those of the old intervals of the same
     phase (held beyond the first and last), logarithmically where a component keeps one
     strict sign over that phase (the atmospheric terms scale with the density, about
     exponential in time along the ascent), linearly otherwise; a phase with one old interval
@@ -211,7 +212,7 @@ def _carry(tm_old, kind_old, old, tm_new, kind_new, idx, interpolate=True):
                 hi = c
         for j in range(nc):
             if first == last or lo < 0 or hi < 0 or tm_old[lo] == tm:
-                # (an old midpoint at tm: its value exactly, so that a re-solve on the same
+                # (an old time at tm: its value exactly, so that a re-solve on the same
                 # intervals starts from the same terms)
                 out[i, j] = old[first if lo < 0 else (last if hi < 0 else lo), j]
                 continue
@@ -230,25 +231,43 @@ def _carry(tm_old, kind_old, old, tm_new, kind_new, idx, interpolate=True):
     return out
 
 
-def remap_filtered(filt: dict, tn_old, kind_old, seg, interpolate: bool = True) -> dict:
+def remap_filtered(filt: dict, tn_old, kind_old, seg, interpolate: bool = True,
+                   linear: bool = False) -> dict:
     """The filtered collocation data ``filt`` of intervals (tn_old, kind_old) carried over
     to the intervals of ``seg``: the interval values interpolated in time within each thrust
     phase (:func:`_carry`; ``interpolate`` False: those of the old interval containing the
-    new midpoint); the limit-arc A_bar from the old interval containing the new
-    midpoint (nearest one otherwise); the scalars D_a, D_f, PpV_f unchanged."""
+    new midpoint), each at its own time: the interval means (the paper's constant terms,
+    the Simpson means) at the midpoints, the values at an interval's left / right end
+    (D_l / D_r, and the terms of ``linear`` collocation) at its left / right node; the
+    limit-arc A_bar from the old interval containing the new midpoint (nearest one
+    otherwise); the scalars D_a, D_f, PpV_f unchanged."""
     idx = _map_intervals(tn_old, kind_old, seg.t_mid, seg.kind)
     tn_old = np.asarray(tn_old, dtype=float)
     kind_old = np.asarray(kind_old, dtype=np.int64)
-    tm_old = 0.5 * (tn_old[:-1] + tn_old[1:])
-    # all interval values side by side (columns), carried in one call
-    olds = [np.asarray(filt[k], dtype=float) for k in INTERVAL_KEYS]
-    cols = [o.reshape(o.shape[0], -1) for o in olds]
-    out = _carry(tm_old, kind_old, np.hstack(cols), seg.t_mid, seg.kind, idx, interpolate)
-    new, j = {}, 0
-    for k, o, c in zip(INTERVAL_KEYS, olds, cols):
-        new[k] = np.ascontiguousarray(out[:, j:j + c.shape[1]]).reshape(
-            (seg.tau.size,) + o.shape[1:])
-        j += c.shape[1]
+    # (midpoints as Segments.t_mid forms them: a re-solve on the same intervals meets the
+    # old times exactly and takes the old values)
+    times = {"mid": (tn_old[:-1] + 0.5 * (tn_old[1:] - tn_old[:-1]), seg.t_mid),
+             "l": (tn_old[:-1], seg.t[:-1]), "r": (tn_old[1:], seg.t[1:])}
+
+    def at(k):
+        end = k[-2:] if (linear or k in ("D_l", "D_r")) else ""
+        return {"_l": "l", "_r": "r"}.get(end, "mid")
+
+    new = {}
+    for grp, (t_old, t_new) in times.items():
+        keys = [k for k in INTERVAL_KEYS if at(k) == grp]
+        if not keys:
+            continue
+        # the values side by side (columns), carried in one call
+        olds = [np.asarray(filt[k], dtype=float) for k in keys]
+        cols = [o.reshape(o.shape[0], -1) for o in olds]
+        out = _carry(t_old, kind_old, np.hstack(cols), t_new, seg.kind, idx, interpolate)
+        j = 0
+        for k, o, c in zip(keys, olds, cols):
+            new[k] = np.ascontiguousarray(out[:, j:j + c.shape[1]]).reshape(
+                (seg.tau.size,) + o.shape[1:])
+            j += c.shape[1]
+    new = {k: new[k] for k in INTERVAL_KEYS}
     lim_old = np.nonzero(kind_old == PH_LIMIT)[0]
     pos = {j: i for i, j in enumerate(lim_old)}
     lim_new = np.nonzero(seg.kind == PH_LIMIT)[0]
@@ -284,7 +303,7 @@ def warm_state(data, problem, nv, sc, t0, m0, rl10_ahead, on_limit, terms, cold,
     seg = build_segments(nv, t0, m0, rl10_ahead, on_limit, st.t_co, counts, problem.nodes - 1,
                          D_a=float(filt["D_a"][0]), grid=st.grid)
     st.counts = seg.counts
-    new = remap_filtered(filt, tn, data["kind"], seg, interpolate)
+    new = remap_filtered(filt, tn, data["kind"], seg, interpolate, linear=terms.linear)
     st.filt = new
     apply_filtered(st, new)
     st.homotopy_started = True
