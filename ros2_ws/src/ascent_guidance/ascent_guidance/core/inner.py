@@ -52,15 +52,22 @@ def _inner_run(t, tau, f, f_mid, f_end, pl, pr, qvl, qvr, qrl, qrr, with_coll, k
     return _inner_loop(data, x0, max_iter, tol, step_cap, max_halvings)
 
 
+def start_state(R0, V0) -> np.ndarray:
+    """The complex start state R0 + i V0 of the sweep."""
+    return np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
+
+
 def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
-                 max_halvings=25):
+                 max_halvings=25, zs0=None):
     """:func:`.newton.newton` on Psi(lambda_0) = 0 for fixed segments ``seg``, collocation
     terms ``coll`` and jump, in one compiled call; ``aux`` of the result is the
     :class:`.vacuum.Trajectory` of the solution. A singular Jacobian ends it with "singular
     Jacobian" (the compiled solve's LinAlgError has no text here); a cutoff ahead without a
-    jump raises ValueError (:func:`.vacuum.jump_args`) before the iteration."""
+    jump raises ValueError (:func:`.vacuum.jump_args`) before the iteration. ``zs0``: R0 +
+    i V0 when the caller keeps it (the outer loop: one per solve)."""
     k = -1 if seg.k_co is None else seg.k_co
-    zs0 = np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
+    if zs0 is None:
+        zs0 = start_state(R0, V0)
     out = _inner_run(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, *coll_arrays(coll), k, zs0,
                      jump_args(seg, jump), MODEL, float(nv.r_fs),
                      np.asarray(nv.plane_normal, dtype=float), np.array(lam0, dtype=float),

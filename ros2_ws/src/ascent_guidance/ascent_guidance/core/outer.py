@@ -49,7 +49,7 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
-from .inner import inner_newton
+from .inner import inner_newton, start_state
 from .newton import newton
 from .segments import build_segments, node_times
 from .terminal import Jump, lambda_m_nodes, psi
@@ -138,10 +138,10 @@ def _amax1(x):
 
 
 
-def inner_solve(nv, seg, R0, V0, st: OuterState, jump, max_iter, tol):
+def inner_solve(nv, seg, R0, V0, st: OuterState, jump, max_iter, tol, zs0=None):
     """Newton on lambda_0 with nodes, collocation terms and lambda_m fixed (Sec. II.C),
-    compiled (:func:`.inner.inner_newton`)."""
-    return inner_newton(nv, seg, R0, V0, st.lam0, st.coll, jump, max_iter, tol)
+    compiled (:func:`.inner.inner_newton`; ``zs0``: its start state, kept by the caller)."""
+    return inner_newton(nv, seg, R0, V0, st.lam0, st.coll, jump, max_iter, tol, zs0=zs0)
 
 
 def inner_solve_with_cutoff(nv, t0, R0, V0, m0, n_intervals, st: OuterState, p_rl10,
@@ -205,6 +205,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     betas: dict = {}                 # Anderson mixing vectors by (size, x, n2, nM)
     layout = (None, None)            # (key, unpack layout of st.raw)
     phase = "vacuum" if terms is None else "atmosphere"
+    zs0 = start_state(R0, V0)        # (the inner Newton's start state, one per solve)
     for k in range(1, opts["max_outer_iterations"] + 1):
         seg = build_segments(nv, t0, m0, rl10_on, on_limit, st.t_co, st.counts, n_intervals,
                              D_a=st.D_a, A_bar=st.A_bar, grid=st.grid)
@@ -228,7 +229,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                     nr.x, nr.aux, nr.residual = nr.x[:6], tr_, F7[:6]
             else:
                 nr = inner_solve(nv, seg, R0, V0, st, jump, opts["max_newton_iterations"],
-                                 tol_k)
+                                 tol_k, zs0)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
             msg = f"outer iteration {k}: model evaluation failed ({exc})"
             break
