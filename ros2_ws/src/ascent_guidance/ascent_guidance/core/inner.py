@@ -6,14 +6,18 @@ bound to these compiled functions.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from vehicle_sim.jit import njit
 
+from .equidistribution import ALPHA_FLOOR, EXPONENT
 from .newton import bind, result
+from .segments import PH_BOTH, _NO_GRID, _build, _limit_data, _segments
 from .slopes import MODEL
-from .terminal import psi
-from .vacuum import Trajectory, _prepare, coll_arrays, jump_args, sweep
+from .terminal import Jump, psi
+from .vacuum import _NO_JUMP, Trajectory, _prepare, coll_arrays, jump_args, sweep
 from .variational import _jacobian
 
 
@@ -76,3 +80,46 @@ def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
     if nr.aux is not None:
         nr.aux = Trajectory.from_sweep(*nr.aux, k)
     return nr
+
+
+def segments_and_newton(nv, t0, m0, rl10_on, on_limit, st, p_rl10, zs0, max_iter, tol,
+                        step_cap=0.5, max_halvings=25):
+    """:func:`.segments.build_segments` for the outer state ``st`` (its interval counts
+    given) and :func:`inner_newton` on those segments with the jump of ``st`` (lagged
+    lambda_m, the exit-pressure term ``p_rl10``), in one compiled call: (segments, jump or
+    None, Newton result); the same numbers as the two calls."""
+    counts, Ab, n_ab = _limit_data(st.counts, st.A_bar)
+    edges, M = _NO_GRID if st.grid is None else st.grid
+    jf, jrs = (0.0, 1.0) if p_rl10 is None else p_rl10.args
+    b, out = _segments_newton(
+        nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar, float(t0), float(m0), bool(rl10_on),
+        bool(on_limit), math.nan if st.t_co is None else float(st.t_co), float(st.D_a),
+        np.array(counts, dtype=np.int64), nv.m_f, Ab, st.grid is not None, edges, M,
+        ALPHA_FLOOR, EXPONENT, float(st.lam_m_co), jf, jrs, *coll_arrays(st.coll), zs0,
+        MODEL, float(nv.r_fs), np.asarray(nv.plane_normal, dtype=float),
+        np.array(st.lam0, dtype=float), int(max_iter), float(tol), float(step_cap),
+        int(max_halvings))
+    seg = _segments(b[0], b[1], counts, n_ab, b[2], b[3], on_limit, *b[4:])
+    jump = None if seg.k_co is None else Jump(nv, seg.m[seg.k_co], st.lam_m_co, p_rl10)
+    nr = result(out, tol, max_iter)
+    if nr.aux is not None:
+        nr.aux = Trajectory.from_sweep(*nr.aux, -1 if seg.k_co is None else seg.k_co)
+    return seg, jump, nr
+
+
+@njit
+def _segments_newton(T1, T2, c1, c2, a, t0, m0, rl10_on, on_limit, t_co, D_a, counts, m_f, Ab,
+                     with_grid, edges, M, floor, exponent, lam_m, jf, jrs, pl, pr, qvl, qvr,
+                     qrl, qrr, with_coll, zs0, model, r_fs, one_f, x0, max_iter, tol,
+                     step_cap, max_halvings):
+    """:func:`segments_and_newton` on arrays: :func:`.segments._build`, the jump's
+    arguments (:attr:`.terminal.Jump.args`: T2, m(t_co), lambda_m, c2, the exit-pressure
+    data; :data:`.vacuum._NO_JUMP` without a cutoff ahead) and :func:`_inner_run`."""
+    b = _build(T1, T2, c1, c2, a, t0, m0, rl10_on, on_limit, t_co, D_a, counts, m_f, Ab,
+               with_grid, edges, M, floor, exponent)
+    phases, mn = b[1], b[8]
+    k = counts[0] if phases[0] == PH_BOTH else -1
+    jump = (T2, mn[k], lam_m, c2, jf, jrs) if k >= 0 else _NO_JUMP
+    out = _inner_run(b[5], b[6], b[10], b[12], b[11], pl, pr, qvl, qvr, qrl, qrr, with_coll, k,
+                     zs0, jump, model, r_fs, one_f, x0, max_iter, tol, step_cap, max_halvings)
+    return b, out

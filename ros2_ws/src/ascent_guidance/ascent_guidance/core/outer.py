@@ -49,7 +49,7 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
-from .inner import inner_newton, start_state
+from .inner import inner_newton, segments_and_newton, start_state
 from .newton import newton
 from .segments import build_segments, node_times
 from .terminal import Jump, lambda_m_nodes, psi
@@ -206,33 +206,37 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     layout = (None, None)            # (key, unpack layout of st.raw)
     phase = "vacuum" if terms is None else "atmosphere"
     zs0 = start_state(R0, V0)        # (the inner Newton's start state, one per solve)
+    p_rl10 = None if terms is None else terms.p_rl10
     for k in range(1, opts["max_outer_iterations"] + 1):
-        seg = build_segments(nv, t0, m0, rl10_on, on_limit, st.t_co, st.counts, n_intervals,
-                             D_a=st.D_a, A_bar=st.A_bar, grid=st.grid)
-        st.counts = seg.counts
-        if st.t_co is not None:
-            st.t_co = seg.t_co
-        jump = None
-        if seg.k_co is not None:
-            jump = Jump(nv, seg.m[seg.k_co], st.lam_m_co,
-                        None if terms is None else terms.p_rl10)
         # inexact inner solves while the outer loop is far from stationary
         tol_k = max(opts["tol_newton"], opts.get("inexact", 0.0) * outer_res)
-        try:
-            if opts.get("inner_only") and seg.k_co is not None:
-                nr = inner_solve_with_cutoff(nv, t0, R0, V0, m0, n_intervals, st,
-                                             None if terms is None else terms.p_rl10,
-                                             opts["max_newton_iterations"], tol_k)
-                if nr.aux is not None:
-                    st.t_co = float(nr.x[6])
-                    seg, tr_, jump, F7 = nr.aux
-                    nr.x, nr.aux, nr.residual = nr.x[:6], tr_, F7[:6]
-            else:
-                nr = inner_solve(nv, seg, R0, V0, st, jump, opts["max_newton_iterations"],
-                                 tol_k, zs0)
-        except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
-            msg = f"outer iteration {k}: model evaluation failed ({exc})"
-            break
+        if st.counts is not None and not opts.get("inner_only"):
+            # the segments and the inner Newton in one compiled call (the same numbers as
+            # build_segments and inner_solve; the compiled iteration raises nothing)
+            seg, jump, nr = segments_and_newton(nv, t0, m0, rl10_on, on_limit, st, p_rl10,
+                                                zs0, opts["max_newton_iterations"], tol_k)
+            _take_segments(st, seg)
+        else:
+            seg = build_segments(nv, t0, m0, rl10_on, on_limit, st.t_co, st.counts,
+                                 n_intervals, D_a=st.D_a, A_bar=st.A_bar, grid=st.grid)
+            _take_segments(st, seg)
+            jump = None
+            if seg.k_co is not None:
+                jump = Jump(nv, seg.m[seg.k_co], st.lam_m_co, p_rl10)
+            try:
+                if opts.get("inner_only") and seg.k_co is not None:
+                    nr = inner_solve_with_cutoff(nv, t0, R0, V0, m0, n_intervals, st, p_rl10,
+                                                 opts["max_newton_iterations"], tol_k)
+                    if nr.aux is not None:
+                        st.t_co = float(nr.x[6])
+                        seg, tr_, jump, F7 = nr.aux
+                        nr.x, nr.aux, nr.residual = nr.x[:6], tr_, F7[:6]
+                else:
+                    nr = inner_solve(nv, seg, R0, V0, st, jump, opts["max_newton_iterations"],
+                                     tol_k, zs0)
+            except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+                msg = f"outer iteration {k}: model evaluation failed ({exc})"
+                break
         n_newton += nr.iterations
         res_max = _amax1(nr.residual)
         if nr.aux is None or not math.isfinite(res_max):
@@ -395,6 +399,13 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
 REGRID_LOOSENESS = 1e6     # the node re-placement waits for the outer tolerances x this
 TRACK_LOOSENESS = 1e6      # monitor tracking starts at the outer tolerances x this
 NODE_SHIFT_TOL = 1.0       # monitor tracking: nodes stationary to this x tol_time
+
+
+def _take_segments(st, seg):
+    """The outer state takes the interval split and t_co the segments were built with."""
+    st.counts = seg.counts
+    if st.t_co is not None:
+        st.t_co = seg.t_co
 
 
 def _node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr, opts, terms=None):

@@ -123,18 +123,30 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
         tau3 = c1 / a * math.log(max(m, nv.m_f * (1 + 1e-12)) / nv.m_f)
         counts = allocate_intervals(n_intervals,
                                     [float(x) for x in tb[:-1] - ta[:-1]] + [tau3])
+    counts, Ab, n_ab = _limit_data(counts, A_bar)
+    edges, M = _NO_GRID if grid is None else grid
+    placed = _place(phases, ta, tb, ms, np.array(counts, dtype=np.int64), t, m, nv.m_f,
+                    T1, T2, c1, c2, a, Ab, grid is not None, edges, M, ALPHA_FLOOR, EXPONENT)
+    return _segments(why, phases, counts, n_ab, t_co, t_a, on_limit, *placed)
+
+
+def _limit_data(counts, A_bar):
+    """(counts as a list, the limit arc's A_bar for the compiled mass law, the size of an
+    A_bar that does not fit the arc's interval count, else None)."""
     counts = list(counts)
     Ab = np.zeros(counts[-1]) if A_bar is None else np.asarray(A_bar, dtype=float)
-    bad_ab = Ab.size != counts[-1]
-    if bad_ab:               # (the compiled mass law would read past its end)
-        n_ab, Ab = Ab.size, np.zeros(counts[-1])
-    edges, M = _NO_GRID if grid is None else grid
-    why3, tn, tau, kind, mn, mmid, f, f_end, f_mid, t_f = _place(
-        phases, ta, tb, ms, np.array(counts, dtype=np.int64), t, m, nv.m_f,
-        T1, T2, c1, c2, a, Ab, grid is not None, edges, M, ALPHA_FLOOR, EXPONENT)
+    if Ab.size != counts[-1]:        # (the compiled mass law would read past its end)
+        return counts, np.zeros(counts[-1]), Ab.size
+    return counts, Ab, None
+
+
+def _segments(why, phases, counts, n_ab, t_co, t_a, on_limit, why3, tn, tau, kind, mn, mmid,
+              f, f_end, f_mid, t_f) -> Segments:
+    """The :class:`Segments` of :func:`_bounds` (why, phases, t_co, t_a) and :func:`_place`
+    (why3 and the arrays); ``n_ab``: the size of a misfit A_bar (:func:`_limit_data`)."""
     why = why3 or why
     text = _WHY[why]
-    if bad_ab:
+    if n_ab is not None:
         text = (f"A_bar: {n_ab} values for the {counts[-1]} intervals of the "
                 "acceleration-limit arc")
     both = phases[0] == PH_BOTH
@@ -143,7 +155,20 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
                     k_co=counts[0] if both else None,
                     k_a=None if on_limit else sum(counts[:-1]),
                     t_co=t_co if both else None, t_a=None if on_limit else t_a, t_f=t_f,
-                    ok=why == 0 and not bad_ab, why=text)
+                    ok=why == 0 and n_ab is None, why=text)
+
+
+@njit
+def _build(T1, T2, c1, c2, a, t0, m0, rl10_on, on_limit, t_co, D_a, counts, m_f, Ab,
+           with_grid, edges, M, floor, exponent):
+    """:func:`build_segments` with the interval counts given, compiled in one: (why of
+    :func:`_bounds`, the phases, t_co, t_a, then :func:`_place`'s outputs)."""
+    why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m = _bounds(T1, T2, c1, c2, a, t0, m0,
+                                                             rl10_on, on_limit, t_co, D_a)
+    phases, ta, tb, ms = phases[:n_ph], ta[:n_ph], tb[:n_ph], ms[:n_ph]
+    return (why, phases, t_co, t_a) + _place(phases, ta, tb, ms, counts, t, m, m_f, T1, T2,
+                                             c1, c2, a, Ab, with_grid, edges, M, floor,
+                                             exponent)
 
 
 @njit
