@@ -13,8 +13,9 @@ Prints one JSON object (and writes it to FILE with --out):
   hg_warm_split_ms      where a full warm re-solve spends its time: mean ms per re-solve
                         in the outer loop's calls of the core's parts (:func:`solve_split`:
                         the inner Newton, one compiled call with its propagations and
-                        Jacobians, the collocation terms with the nodal models, node
-                        placement, ...; timers
+                        Jacobians, or, once the interval split is set, the segments and
+                        the inner Newton in one call; the collocation terms with the nodal
+                        models, node placement, ...; timers
                         around the parts add about 1 us per call), outer iterations per
                         re-solve and ms_per_outer_iteration
   hg_cold_split_ms      the same for the cold launch solve
@@ -162,6 +163,7 @@ def core_timings(rep: int, max_pairs: int | None) -> dict:
 # inner_newton, build_segments, ... by name)
 SPLIT_PARTS = (
     ("inner_newton", "outer", "inner_newton", None),   # compiled: propagation, Psi, A16
+    ("segments_and_newton", "outer", "segments_and_newton", None),  # both in one call
     ("collocation_terms", "CollocationTerms", "raw_terms", None),
     ("nodal_models", "CollocationTerms", "nodal", "collocation_terms"),   # wind, J2, ...
     ("fused_terms", "atmospheric", "_fused_terms", "collocation_terms"),  # compiled, default

@@ -32,9 +32,10 @@ def test_split_of_a_solve(vacuum_launch):
     ref = solve(vacuum_launch)
     assert sp["outer_iterations"] == ref.outer_iterations
     # every part the vacuum solve runs was timed (the fused terms: inverse-square gravity;
-    # the separate nodal models only where a wind model or J2 needs them)
-    for k in ("inner_newton", "collocation_terms", "fused_terms", "segments",
-              "mass_costate", "anderson"):
+    # the separate nodal models only where a wind model or J2 needs them; the segments and
+    # the inner Newton separately in the first iteration, together once the split is set)
+    for k in ("inner_newton", "segments_and_newton", "collocation_terms", "fused_terms",
+              "segments", "mass_costate", "anderson"):
         assert sp[k] > 0.0, k
     assert sp["nodal_models"] == 0.0
     assert sp["fused_terms"] <= sp["collocation_terms"]
