@@ -231,6 +231,73 @@ def _carry(tm_old, kind_old, old, tm_new, kind_new, idx, interpolate=True):
     return out
 
 
+def _at(key, linear):
+    """The times of an interval value of ``key`` (:func:`remap_filtered`): 0 the midpoints,
+    1 the left nodes, 2 the right nodes."""
+    end = key[-2:] if (linear or key in ("D_l", "D_r")) else ""
+    return {"_l": 1, "_r": 2}.get(end, 0)
+
+
+@njit
+def _remap(tn_old, kind_old, old, tn_new, kind_new, interpolate, grp, A_old):
+    """:func:`remap_filtered` on arrays: the interval values ``old`` (columns, the times of
+    column j those of row grp[j]: midpoints, left or right nodes) carried by
+    :func:`_carry_all`, and the limit arc's A_bar from the old interval containing the
+    new midpoint; (values, A_bar)."""
+    # midpoints as Segments.t_mid forms them: a re-solve on the same intervals meets the
+    # old times exactly and takes the old values
+    n_old, n_new = tn_old.size - 1, tn_new.size - 1
+    t_old = np.empty((3, n_old))
+    t_new = np.empty((3, n_new))
+    for i in range(n_old):
+        t_old[0, i] = tn_old[i] + 0.5 * (tn_old[i + 1] - tn_old[i])
+        t_old[1, i], t_old[2, i] = tn_old[i], tn_old[i + 1]
+    for i in range(n_new):
+        t_new[0, i] = tn_new[i] + 0.5 * (tn_new[i + 1] - tn_new[i])
+        t_new[1, i], t_new[2, i] = tn_new[i], tn_new[i + 1]
+    idx = _map_kernel(tn_old, kind_old, t_new[0], kind_new)
+    out = _carry_all(t_old, kind_old, old, t_new, kind_new, idx, interpolate, grp)
+    # A_bar: the limit arc's intervals, counted from its first
+    pos = np.full(n_old, -1, dtype=np.int64)
+    c = 0
+    for i in range(n_old):
+        if kind_old[i] == PH_LIMIT:
+            pos[i] = c
+            c += 1
+    n_lim = 0
+    for i in range(n_new):
+        n_lim += kind_new[i] == PH_LIMIT
+    Ab = np.zeros(n_lim)
+    c = 0
+    for i in range(n_new):
+        if kind_new[i] == PH_LIMIT:
+            j = idx[i]
+            if j >= 0 and pos[j] >= 0 and pos[j] < A_old.size:
+                Ab[c] = A_old[pos[j]]
+            c += 1
+    return out, Ab
+
+
+@njit
+def _carry_all(t_old, kind_old, old, t_new, kind_new, idx, interpolate, grp):
+    """:func:`_carry` of the columns of ``old`` with the times of row ``grp[j]`` of t_old /
+    t_new for column j."""
+    out = np.zeros((t_new.shape[1], old.shape[1]))
+    for g in range(t_old.shape[0]):
+        cols = np.nonzero(grp == g)[0]
+        if cols.size == 0:
+            continue
+        sub = np.empty((old.shape[0], cols.size))
+        for r in range(old.shape[0]):
+            for c in range(cols.size):
+                sub[r, c] = old[r, cols[c]]
+        res = _carry(t_old[g], kind_old, sub, t_new[g], kind_new, idx, interpolate)
+        for r in range(res.shape[0]):
+            for c in range(cols.size):
+                out[r, cols[c]] = res[r, c]
+    return out
+
+
 def remap_filtered(filt: dict, tn_old, kind_old, seg, interpolate: bool = True,
                    linear: bool = False) -> dict:
     """The filtered collocation data ``filt`` of intervals (tn_old, kind_old) carried over
@@ -241,41 +308,19 @@ def remap_filtered(filt: dict, tn_old, kind_old, seg, interpolate: bool = True,
     (D_l / D_r, and the terms of ``linear`` collocation) at its left / right node; the
     limit-arc A_bar from the old interval containing the new midpoint (nearest one
     otherwise); the scalars D_a, D_f, PpV_f unchanged."""
-    idx = _map_intervals(tn_old, kind_old, seg.t_mid, seg.kind)
-    tn_old = np.asarray(tn_old, dtype=float)
-    kind_old = np.asarray(kind_old, dtype=np.int64)
-    # (midpoints as Segments.t_mid forms them: a re-solve on the same intervals meets the
-    # old times exactly and takes the old values)
-    times = {"mid": (tn_old[:-1] + 0.5 * (tn_old[1:] - tn_old[:-1]), seg.t_mid),
-             "l": (tn_old[:-1], seg.t[:-1]), "r": (tn_old[1:], seg.t[1:])}
-
-    def at(k):
-        end = k[-2:] if (linear or k in ("D_l", "D_r")) else ""
-        return {"_l": "l", "_r": "r"}.get(end, "mid")
-
-    new = {}
-    for grp, (t_old, t_new) in times.items():
-        keys = [k for k in INTERVAL_KEYS if at(k) == grp]
-        if not keys:
-            continue
-        # the values side by side (columns), carried in one call
-        olds = [np.asarray(filt[k], dtype=float) for k in keys]
-        cols = [o.reshape(o.shape[0], -1) for o in olds]
-        out = _carry(t_old, kind_old, np.hstack(cols), t_new, seg.kind, idx, interpolate)
-        j = 0
-        for k, o, c in zip(keys, olds, cols):
-            new[k] = np.ascontiguousarray(out[:, j:j + c.shape[1]]).reshape(
-                (seg.tau.size,) + o.shape[1:])
-            j += c.shape[1]
-    new = {k: new[k] for k in INTERVAL_KEYS}
-    lim_old = np.nonzero(kind_old == PH_LIMIT)[0]
-    pos = {j: i for i, j in enumerate(lim_old)}
-    lim_new = np.nonzero(seg.kind == PH_LIMIT)[0]
-    Ab = np.zeros(lim_new.size)
-    A_old = np.asarray(filt["A_bar"], dtype=float)
-    for i, j in enumerate(lim_new):
-        if idx[j] in pos and pos[idx[j]] < A_old.size:
-            Ab[i] = A_old[pos[idx[j]]]
+    # all interval values side by side (columns), each with the row of its times
+    olds = [np.asarray(filt[k], dtype=float) for k in INTERVAL_KEYS]
+    cols = [o.reshape(o.shape[0], -1) for o in olds]
+    grp = np.concatenate([np.full(c.shape[1], _at(k, linear), dtype=np.int64)
+                          for k, c in zip(INTERVAL_KEYS, cols)])
+    out, Ab = _remap(np.asarray(tn_old, dtype=float), np.asarray(kind_old, dtype=np.int64),
+                     np.hstack(cols), seg.t, seg.kind, bool(interpolate), grp,
+                     np.asarray(filt["A_bar"], dtype=float))
+    new, j = {}, 0
+    for k, o, c in zip(INTERVAL_KEYS, olds, cols):
+        new[k] = np.ascontiguousarray(out[:, j:j + c.shape[1]]).reshape(
+            (seg.tau.size,) + o.shape[1:])
+        j += c.shape[1]
     new["A_bar"] = Ab
     for k in ("D_a", "D_f", "PpV_f"):
         new[k] = np.asarray(filt[k], dtype=float).reshape(1)
