@@ -31,7 +31,7 @@ from .errors import GuidanceInputError
 from .grid import sample_monitor as _sample_monitor
 from .nondim import NondimVehicle, Scales
 from .outer import OuterState, run_outer
-from .segments import build_segments
+from .segments import interval_counts
 from .terminal import psi
 from .vacuum import costates_at, primer_at
 from . import warmstart as _ws
@@ -460,8 +460,7 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
             # it ends with is that of the state alone; a warm re-solve takes it directly
             # (bit for bit the same counts, ~1.4 ms less; the outer counts and history of
             # the result then hold no vacuum entry)
-            counts = build_segments(nv, t0, m0, rl10_ahead, on_limit, None, None, n_int,
-                                    D_a=0.0, A_bar=None, grid=None).counts
+            counts = interval_counts(nv, t0, m0, rl10_ahead, on_limit, None, n_int, D_a=0.0)
             terms.k_start = 0
         elif terms is not None and hold_cap >= 1 and not (warm and opt.warm_inner_only):
             # Fig. 3 with x = 0: the vacuum solution first (t_co, t_a near their vacuum
@@ -482,9 +481,10 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
                 return _result(problem, sc, nv, out0, STATUS_ITERATIONS, wall0)
             if not out0.newton_failed:
                 # (a warm start whose pre-phase failed keeps the previous solution's split)
-                counts = build_segments(nv, t0, m0, rl10_ahead, on_limit, st.t_co, None,
-                                        n_int, D_a=st.D_a, A_bar=st.A_bar,
-                                        grid=st.grid).counts
+                # (the split of build_segments for these phases; A_bar and the grid
+                # place nodes only)
+                counts = interval_counts(nv, t0, m0, rl10_ahead, on_limit, st.t_co, n_int,
+                                         D_a=st.D_a)
             st.counts = None
             st.homotopy_started = True
             terms.k_start = 0

@@ -120,14 +120,29 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
         math.nan if t_co is None else float(t_co), float(D_a))
     phases, ta, tb, ms = phases[:n_ph], ta[:n_ph], tb[:n_ph], ms[:n_ph]
     if counts is None:
-        tau3 = c1 / a * math.log(max(m, nv.m_f * (1 + 1e-12)) / nv.m_f)
-        counts = allocate_intervals(n_intervals,
-                                    [float(x) for x in tb[:-1] - ta[:-1]] + [tau3])
+        counts = _allocate(nv, n_intervals, ta, tb, m)
     counts, Ab, n_ab = _limit_data(counts, A_bar)
     edges, M = _NO_GRID if grid is None else grid
     placed = _place(phases, ta, tb, ms, np.array(counts, dtype=np.int64), t, m, nv.m_f,
                     T1, T2, c1, c2, a, Ab, grid is not None, edges, M, ALPHA_FLOOR, EXPONENT)
     return _segments(why, phases, counts, n_ab, t_co, t_a, on_limit, *placed)
+
+
+def interval_counts(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
+                    t_co: float | None, n_intervals: int, D_a: float = 0.0) -> list[int]:
+    """The interval split :func:`build_segments` allocates (``counts`` None) for these
+    phases, without placing the nodes."""
+    why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m = _bounds(
+        nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar, float(t0), float(m0), bool(rl10_on),
+        bool(on_limit), math.nan if t_co is None else float(t_co), float(D_a))
+    return _allocate(nv, n_intervals, ta[:n_ph], tb[:n_ph], m)
+
+
+def _allocate(nv, n_intervals, ta, tb, m):
+    """:func:`allocate_intervals` over the phases' durations, the limit arc's from its start
+    mass ``m`` to the final mass."""
+    tau3 = nv.c1 / nv.a_bar * math.log(max(m, nv.m_f * (1 + 1e-12)) / nv.m_f)
+    return allocate_intervals(n_intervals, [float(x) for x in tb[:-1] - ta[:-1]] + [tau3])
 
 
 def _limit_data(counts, A_bar):
