@@ -117,3 +117,29 @@ def test_costate_jump_at_cutoff_along_1R(atmosphere):
     assert np.linalg.norm(dq) > 1e-3 * np.abs(Qp).max()         # a real jump
     np.testing.assert_allclose(dq / np.linalg.norm(dq) * np.sign(dq @ one_r), one_r,
                                rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("atmosphere", [False, True])
+def test_history_primers_are_those_of_einsum(atmosphere):
+    # the primers of all iterates in one compiled call (problem._primers) against the formula
+    # they replace, on the iterates of a solve (the sweep's strided costates) and on
+    # contiguous copies (einsum itself)
+    from ascent_guidance.core import outer, problem
+    cap = []
+    real = outer._iterate
+
+    def keep(*a):
+        it = real(*a)
+        cap.append(it["P"])
+        return it
+
+    outer._iterate = keep
+    try:
+        _launch(atmosphere, 12)
+    finally:
+        outer._iterate = real
+    assert len(cap) > 5 and all(P.strides[1] == 16 for P in cap)
+    for Ps in (cap, [np.ascontiguousarray(P) for P in cap]):
+        got = problem._primers(Ps)
+        for P, g in zip(Ps, got):
+            assert np.array_equal(g, P / np.sqrt(np.einsum("ij,ij->i", P, P))[:, None])

@@ -26,6 +26,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from vehicle_sim.jit import njit
+
 from .atmospheric import CollocationTerms
 from .errors import GuidanceInputError
 from .grid import sample_monitor as _sample_monitor
@@ -555,14 +557,37 @@ def _result(problem, sc, nv, out, status, wall0) -> GuidanceResult:
 def _outer_history(iterates, sc) -> list:
     """``GuidanceResult.outer_history`` in SI from the nondimensional outer iterates."""
     out = []
-    for it in iterates:
-        P = it["P"]
+    for it, primer in zip(iterates, _primers([it["P"] for it in iterates])):
         out.append({"phase": it["phase"], "x": it["x"],
                     "t_co": None if it["t_co"] is None else it["t_co"] * sc.t,
                     "t_a": None if it["t_a"] is None else it["t_a"] * sc.t,
                     "t_f": it["t_f"] * sc.t, "newton_iterations": it["newton_iterations"],
                     "residual_norm": it["residual_norm"], "times": it["t"] * sc.t,
-                    "primer": P / np.sqrt(np.einsum("ij,ij->i", P, P))[:, None]})
+                    "primer": primer})
+    return out
+
+
+def _primers(Ps) -> list:
+    """P / |P| of each (n, 3) costate array with |P| = np.sqrt(np.einsum("ij,ij->i", P, P)).
+    The outer iterates' P are the real parts of the sweep's complex costates (a row stride
+    of 16 bytes per entry), for which einsum sums the squares in order, (x^2 + y^2) + z^2:
+    all of them in one compiled call then (the same numbers, test_core_history); other
+    layouts by einsum itself."""
+    if Ps and all(P.ndim == 2 and P.shape == Ps[0].shape and P.strides[1] == 16 for P in Ps):
+        return list(_unit_rows(np.stack(Ps)))
+    return [P / np.sqrt(np.einsum("ij,ij->i", P, P))[:, None] for P in Ps]
+
+
+@njit
+def _unit_rows(S):
+    """S[k, i] / sqrt((S_x^2 + S_y^2) + S_z^2) for stacked (k, n, 3) rows."""
+    out = np.empty_like(S)
+    for k in range(S.shape[0]):
+        for i in range(S.shape[1]):
+            r = np.sqrt((S[k, i, 0] * S[k, i, 0] + S[k, i, 1] * S[k, i, 1])
+                        + S[k, i, 2] * S[k, i, 2])
+            for j in range(3):
+                out[k, i, j] = S[k, i, j] / r
     return out
 
 
