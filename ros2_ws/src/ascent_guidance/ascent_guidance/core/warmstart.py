@@ -239,11 +239,12 @@ def _at(key, linear):
 
 
 @njit
-def _remap(tn_old, kind_old, old, tn_new, kind_new, interpolate, grp, A_old):
-    """:func:`remap_filtered` on arrays: the interval values ``old`` (columns, the times of
-    column j those of row grp[j]: midpoints, left or right nodes) carried by
-    :func:`_carry_all`, and the limit arc's A_bar from the old interval containing the
-    new midpoint; (values, A_bar)."""
+def _remap(tn_old, kind_old, old_flat, ncol, tn_new, kind_new, interpolate, grp, A_old):
+    """:func:`remap_filtered` on arrays: the interval values ``old_flat`` (key after key,
+    each (old intervals, ncol[key]) row-major, its times those of row grp[key]: midpoints,
+    left or right nodes) carried by :func:`_carry_all` into the same layout on the new
+    intervals, and the limit arc's A_bar from the old interval containing the new
+    midpoint; (values, A_bar)."""
     # midpoints as Segments.t_mid forms them: a re-solve on the same intervals meets the
     # old times exactly and takes the old values
     n_old, n_new = tn_old.size - 1, tn_new.size - 1
@@ -256,7 +257,26 @@ def _remap(tn_old, kind_old, old, tn_new, kind_new, interpolate, grp, A_old):
         t_new[0, i] = tn_new[i] + 0.5 * (tn_new[i + 1] - tn_new[i])
         t_new[1, i], t_new[2, i] = tn_new[i], tn_new[i + 1]
     idx = _map_kernel(tn_old, kind_old, t_new[0], kind_new)
-    out = _carry_all(t_old, kind_old, old, t_new, kind_new, idx, interpolate, grp)
+    nc = np.sum(ncol)
+    old = np.empty((n_old, nc))          # the keys side by side (columns)
+    g = np.empty(nc, dtype=np.int64)
+    j = c0 = 0
+    for key in range(ncol.size):
+        for r in range(n_old):
+            for c in range(ncol[key]):
+                old[r, c0 + c] = old_flat[j + r * ncol[key] + c]
+        g[c0:c0 + ncol[key]] = grp[key]
+        j += n_old * ncol[key]
+        c0 += ncol[key]
+    cols = _carry_all(t_old, kind_old, old, t_new, kind_new, idx, interpolate, g)
+    out = np.empty(n_new * nc)
+    j = c0 = 0
+    for key in range(ncol.size):
+        for r in range(n_new):
+            for c in range(ncol[key]):
+                out[j + r * ncol[key] + c] = cols[r, c0 + c]
+        j += n_new * ncol[key]
+        c0 += ncol[key]
     # A_bar: the limit arc's intervals, counted from its first
     pos = np.full(n_old, -1, dtype=np.int64)
     c = 0
@@ -308,19 +328,19 @@ def remap_filtered(filt: dict, tn_old, kind_old, seg, interpolate: bool = True,
     (D_l / D_r, and the terms of ``linear`` collocation) at its left / right node; the
     limit-arc A_bar from the old interval containing the new midpoint (nearest one
     otherwise); the scalars D_a, D_f, PpV_f unchanged."""
-    # all interval values side by side (columns), each with the row of its times
+    # all interval values in one vector (key after key, rows of components), each key with
+    # the row of its times
     olds = [np.asarray(filt[k], dtype=float) for k in INTERVAL_KEYS]
-    cols = [o.reshape(o.shape[0], -1) for o in olds]
-    grp = np.concatenate([np.full(c.shape[1], _at(k, linear), dtype=np.int64)
-                          for k, c in zip(INTERVAL_KEYS, cols)])
-    out, Ab = _remap(np.asarray(tn_old, dtype=float), np.asarray(kind_old, dtype=np.int64),
-                     np.hstack(cols), seg.t, seg.kind, bool(interpolate), grp,
-                     np.asarray(filt["A_bar"], dtype=float))
+    ncol = np.array([o[0].size if o.shape[0] else 1 for o in olds], dtype=np.int64)
+    grp = np.array([_at(k, linear) for k in INTERVAL_KEYS], dtype=np.int64)
+    flat, Ab = _remap(np.asarray(tn_old, dtype=float), np.asarray(kind_old, dtype=np.int64),
+                      np.concatenate([o.ravel() for o in olds]), ncol, seg.t, seg.kind,
+                      bool(interpolate), grp, np.asarray(filt["A_bar"], dtype=float))
+    n = seg.tau.size
     new, j = {}, 0
-    for k, o, c in zip(INTERVAL_KEYS, olds, cols):
-        new[k] = np.ascontiguousarray(out[:, j:j + c.shape[1]]).reshape(
-            (seg.tau.size,) + o.shape[1:])
-        j += c.shape[1]
+    for k, o, c in zip(INTERVAL_KEYS, olds, ncol):
+        new[k] = flat[j:j + n * c].reshape((n,) + o.shape[1:])
+        j += n * c
     new["A_bar"] = Ab
     for k in ("D_a", "D_f", "PpV_f"):
         new[k] = np.asarray(filt[k], dtype=float).reshape(1)
