@@ -360,8 +360,9 @@ def _initial_on_limit(problem, nv, sc, terms) -> bool:
         u = V - np.array([w[1] * R[2] - w[2] * R[1], w[2] * R[0] - w[0] * R[2],
                           w[0] * R[1] - w[1] * R[0]])
         b = u if np.linalg.norm(u) > 1e-9 else R
-        na = terms.nodal(np.array([problem.t0 / sc.t]), R[None], V[None], b[None])
-        D = float(na.A[0] + nv.Ae1 * na.pa[0])
+        # (the forces alone: those of CollocationTerms.nodal, without its gradients)
+        A, _, pa = terms.forces(np.array([problem.t0 / sc.t]), R[None], V[None], b[None])
+        D = float(A[0] + nv.Ae1 * pa[0])
     return (nv.T1 - D) / m >= nv.a_bar * (1.0 - 1e-12)
 
 
