@@ -495,6 +495,7 @@ ANDERSON_DEPTH = 10
 # (taken as sampled every iterate) 50 / 338 outer iterations; weight 1: 47 / 307;
 # 0.1: 47 / 301; 0.01: 47 / 294; 0.001: 47 / 298.
 ANDERSON_MONITOR_WEIGHT = 0.01
+_EMPTY = np.zeros(0)
 
 
 def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.ndarray,
@@ -503,61 +504,78 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
 
     y+ = y + beta f - (dY + beta dF) gamma, gamma = argmin |f - dF gamma|, f = g - y; with
     an empty memory this is the relaxed step y + beta f (the Eq. 42 filter). ``mem``: a
-    list, empty or [iterates, residuals] (rows) of the last calls, kept up to date here.
+    list, empty or kept by the last calls: [iterates, residuals] (rows, oldest first, at
+    most depth + 1; views of its buffers), the weights they were formed with, and the
+    buffers of :func:`_anderson_mem` (the differences of successive rows and the Gram
+    matrix of the weighted residual differences are carried, only their new rows formed;
+    a vector of another size, another depth or a failed step starts it afresh).
     """
     depth = ANDERSON_DEPTH if depth is None else depth
-    f = g - y
-    # the memory: [iterates, residuals] as rows, oldest first, at most depth + 1 (a vector
-    # of another size starts it afresh), and the Gram matrix of the residual differences
-    # with the weights it was formed with (reused while they are the same object)
-    Gp, shift = _NO_GRAM, False
-    if mem and mem[0].shape[1] == y.size:
-        shift = mem[0].shape[0] + 1 > depth + 1
-        if mem[3] is w:
-            Gp = mem[2]
-        Ym = np.concatenate((mem[0], y[None]))[-(depth + 1):]
-        Fm = np.concatenate((mem[1], f[None]))[-(depth + 1):]
-    else:
-        Ym, Fm = y[None].copy(), f[None]
-    mem[:] = [Ym, Fm, _NO_GRAM, w]
-    if Ym.shape[0] < 2:
-        return y + beta * f
-    out, ok, G = _anderson_step(Ym, Fm, y, f, beta, w, Gp, shift)
-    if not ok:
-        mem.clear()
-        return y + beta * f
-    mem[2] = G
+    d = y.size
+    if not mem or mem[2].shape != (depth + 1, d):
+        bufs = (np.empty((depth + 1, d)), np.empty((depth + 1, d)), np.empty((depth, d)),
+                np.empty((depth, d)), np.empty((depth, d)), np.empty((depth, depth)),
+                np.zeros(2, dtype=np.int64))
+        mem[:] = [None, None, bufs[0], w, bufs]
+    same_w = mem[3] is w
+    mem[3] = w
+    Y, F, dY, dF, A, G, state = mem[4]
+    out = _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, same_w, depth)
+    m = state[0]
+    mem[0], mem[1] = Y[:m], F[:m]
     return out
 
 
-_NO_GRAM = np.zeros((0, 0))
-_EMPTY = np.zeros(0)
-
-
 @njit
-def _anderson_step(Ym, Fm, y, f, beta, w, Gp, shift):
-    """The Anderson step of :func:`_anderson` from the memory (rows of Ym, Fm: iterates and
-    their residuals g - y, oldest first): least squares through the small Gram matrix,
-    lightly regularised; (step, whether usable: the solve succeeded and the step is
-    finite, the Gram matrix unregularised). ``Gp``: the Gram matrix of the previous call
-    on the same memory (empty: none), whose entries are those of the rows kept (after
-    dropping the oldest when ``shift``): the same numbers, so only the new row is formed."""
-    m, d = Ym.shape
-    dY = Ym[1:] - Ym[:-1]          # rows: differences of successive iterates
-    dF = Fm[1:] - Fm[:-1]
-    A = dF * w                     # rows of (w dF)
+def _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, same_w, depth):
+    """The Anderson step of :func:`_anderson` on its buffers (updated in place): rows of Y, F
+    (iterates and their residuals f = g - y, oldest first; state[0] of them), of dY, dF
+    (differences of successive rows) and A = w dF, the Gram matrix G of the rows of A
+    (state[1]: its valid size; entries kept while the weights are the same object,
+    ``same_w``, shifted with the rows, so only the new row is formed: the same numbers).
+    Least squares through the Gram matrix, lightly regularised; a failed solve or a
+    non-finite step empties the memory and gives the relaxed step y + beta f."""
+    f = g - y
+    m = state[0]
+    kg = state[1] if same_w else 0
+    s = 0
+    if m + 1 > depth + 1:            # drop the oldest row
+        s = 1
+        for i in range(m - 1):
+            Y[i] = Y[i + 1]
+            F[i] = F[i + 1]
+        for i in range(m - 2):
+            dY[i] = dY[i + 1]
+            dF[i] = dF[i + 1]
+            A[i] = A[i + 1]
+        m -= 1
+    Y[m] = y
+    F[m] = f
+    if m >= 1:
+        dY[m - 1] = y - Y[m - 1]
+        dF[m - 1] = f - F[m - 1]
+        A[m - 1] = dF[m - 1] * w
+    if not same_w:
+        for i in range(m - 1):
+            A[i] = dF[i] * w
+    m += 1
+    state[0] = m
     k = m - 1
-    G = np.empty((k, k))
-    s = 1 if shift else 0
-    kk = Gp.shape[0] - s if Gp.shape[0] - s == k - 1 else 0     # rows taken from Gp
-    for i in range(kk):
-        for j in range(kk):
-            G[i, j] = Gp[i + s, j + s]
+    if k < 1:
+        state[1] = 0
+        return y + beta * f
+    # the Gram matrix: the entries of the rows kept (shifted), then the new ones
+    kk = kg - s if kg - s == k - 1 else 0
+    if s and kk:
+        for i in range(kk):
+            for j in range(kk):
+                G[i, j] = G[i + 1, j + 1]
     for i in range(k):
         for j in range(max(i, kk), k):
             G[i, j] = np.sum(A[i] * A[j])
             G[j, i] = G[i, j]
-    Gr = G.copy()
+    state[1] = k
+    Gr = G[:k, :k].copy()
     tr = 0.0
     for i in range(k):
         tr += Gr[i, i]
@@ -567,11 +585,15 @@ def _anderson_step(Ym, Fm, y, f, beta, w, Gp, shift):
     wf = w * f
     for i in range(k):
         rhs[i] = np.sum(A[i] * wf)
+    out = y + beta * f
     try:
         gam = np.linalg.solve(Gr, rhs)
     except Exception:
-        return y + beta * f, False, G
-    out = y + beta * f
+        state[0] = state[1] = 0
+        return out
     for i in range(k):
         out -= (dY[i] + beta * dF[i]) * gam[i]
-    return out, bool(np.all(np.isfinite(out))), G
+    if not np.all(np.isfinite(out)):
+        state[0] = state[1] = 0
+        return y + beta * f
+    return out
