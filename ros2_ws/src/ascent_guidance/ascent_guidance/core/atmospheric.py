@@ -502,8 +502,11 @@ class CollocationTerms:
                            np.array(seg.counts, dtype=np.int64), ALPHA_FLOOR, EXPONENT)
         (go, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, gc_f, n_mon, pts, edges, M, mon_ok,
          shift, status, bad) = out
-        if with_mon:      # the monitor's points, as monitor_points keeps them
-            self._monitor_pts = (seg, traj, coll, pts if n_mon else None)
+        if with_mon and n_mon and status == 4:
+            # the monitor's points, as monitor_points keeps them (for the monitor's own call,
+            # which meets the model error; otherwise the monitor itself is kept, below)
+            self._monitor_pts = (seg, traj, coll, (pts[:, 0].copy(), pts[:, 1:4].copy(),
+                                                   pts[:, 4:7].copy(), pts[:, 7:].copy()))
         _raise_status(status, bad)
         PpV_f = traj.P[-1] @ gc_f
         go[-1] = PpV_f
@@ -616,7 +619,8 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
     forces, with the largest move of a node it causes (:func:`.segments._node_times` for
     the phases and counts of the segments; 0 when the monitor is not usable). Returns
     (packed, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, g_c(t_f), the monitor's interval
-    count, its points (ts, Rs, Vs, Ps), edges, M, monitor usable, node move, status, bad)
+    count, its points as the columns (t, R, V, P) of one array, edges, M, monitor usable,
+    node move, status, bad)
     with the status and bad value of :func:`_nodal_fields`."""
     N = R.shape[0]
     n = N - 1
@@ -633,8 +637,12 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
             with_q, substeps)
     else:
         ts, Rs, Vs, Ps = np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
-    pts = (ts, Rs, Vs, Ps)
     K = ts.size
+    pts = np.empty((K, 10))
+    for i in range(K):
+        pts[i, 0] = ts[i]
+        for c in range(3):
+            pts[i, 1 + c], pts[i, 4 + c], pts[i, 7 + c] = Rs[i, c], Vs[i, c], Ps[i, c]
     Ra = np.empty((N + K, 3))
     Va = np.empty((N + K, 3))
     Pa = np.empty((N + K, 3))
