@@ -14,7 +14,9 @@ Prints one JSON object (and writes it to FILE with --out):
                         in the outer loop's calls of the core's parts (:func:`solve_split`:
                         the inner Newton, one compiled call with its propagations and
                         Jacobians, or, once the interval split is set, the segments and
-                        the inner Newton in one call; the collocation terms with the nodal
+                        the inner Newton in one call (``segments`` then times only the
+                        first iteration's: splits before this are not comparable part by
+                        part); the collocation terms with the nodal
                         models, node placement, ...; timers
                         around the parts add about 1 us per call), outer iterations per
                         re-solve and ms_per_outer_iteration

@@ -41,3 +41,22 @@ def test_a_vector_of_another_size_starts_the_memory_afresh():
         y = _anderson(mem, y, M @ y + c, beta, w, 5)
     z = _anderson(mem, np.zeros(4), np.ones(4), np.ones(4), np.ones(4), 5)
     assert np.array_equal(z, np.ones(4)) and mem[0].shape == (1, 4)   # the relaxed step
+
+
+def test_a_failed_step_empties_the_memory():
+    # a non-finite residual makes the least squares fail: the relaxed step is returned and
+    # the memory is emptied (as the outer loop's clear() does), so the next call starts afresh
+    M, c = _map()
+    beta, w = np.full(c.size, 0.6), np.ones(c.size)
+    mem = []
+    y = np.zeros(c.size)
+    for _ in range(3):
+        y = _anderson(mem, y, M @ y + c, beta, w, 5)
+    assert len(mem) and mem[0].shape[0] == 3
+    g = M @ y + c
+    g[2] = np.inf
+    z = _anderson(mem, y, g, beta, w, 5)
+    assert mem == []
+    assert np.array_equal(z, y + beta * (g - y))
+    y2 = _anderson(mem, y, M @ y + c, beta, w, 5)
+    assert np.array_equal(y2, y + beta * (M @ y + c - y)) and mem[0].shape[0] == 1

@@ -262,3 +262,21 @@ def test_simpson_collocation_option_converges_to_the_same_solution():
         assert a.success and b.success, b.message
         d[n] = (abs(a.final_speed - b.final_speed), abs(a.t_co - b.t_co))
     assert d[49][0] < 0.5 * d[17][0] and d[49][1] < 0.5 * d[17][1], d
+
+
+@pytest.mark.parametrize("key, value", [("pV_l", "drop_row"), ("D_r", "drop_row"),
+                                        ("qR_r", "flat"), ("D_a", "two"), ("A_bar", "nan")])
+def test_a_malformed_warm_start_filt_is_named(key, value):
+    # the carried collocation data must fit the intervals of t_nodes (the compiled carry
+    # would read past a shorter array)
+    sol = fx.launch_solution(True, 12)
+    ws = sol.warm_start_data()
+    a = np.asarray(ws["filt"][key], dtype=float)
+    ws["filt"][key] = {"drop_row": a[:-1], "flat": a.ravel(), "two": np.array([1.0, 2.0]),
+                       "nan": np.append(a, np.nan)}[value].tolist()
+    p = GuidanceProblem(fx.vehicle(), sol.times[1],
+                        sol.R[1], sol.V[1], sol.m[1], True, fx.ATMOS, 12)
+    with pytest.raises(GuidanceInputError, match=f"^warm_start.filt.{key}: expected finite"):
+        solve(p, warm_start=ws)
+    # the well-formed data is accepted
+    assert solve(p, warm_start=sol.warm_start_data()).success

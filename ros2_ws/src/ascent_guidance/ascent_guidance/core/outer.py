@@ -508,7 +508,8 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
     most depth + 1; views of its buffers), the weights they were formed with, and the
     buffers of :func:`_anderson_mem` (the differences of successive rows and the Gram
     matrix of the weighted residual differences are carried, only their new rows formed;
-    a vector of another size, another depth or a failed step starts it afresh).
+    a vector of another size or another depth starts it afresh; a failed step empties
+    the list, as the caller's ``clear()`` does).
     """
     depth = ANDERSON_DEPTH if depth is None else depth
     d = y.size
@@ -522,6 +523,9 @@ def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.n
     Y, F, dY, dF, A, G, state = mem[4]
     out = _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, same_w, depth)
     m = state[0]
+    if m == 0:               # a failed step: the memory starts afresh (empty, as cleared)
+        mem.clear()
+        return out
     mem[0], mem[1] = Y[:m], F[:m]
     return out
 

@@ -126,6 +126,7 @@ def from_any(ws, sc) -> dict:
             filt = {k: np.asarray(filt[k], dtype=float) for k in KEYS}
         except (TypeError, ValueError):
             raise GuidanceInputError("warm_start.filt: not numeric") from None
+        _check_filt(filt, n - 1)
     grid = ws.get("grid")
     if grid is not None:
         if not isinstance(grid, list) or len(grid) != 2:
@@ -141,6 +142,24 @@ def from_any(ws, sc) -> dict:
     return {"t_scale": sc.t, "t_nodes": tn, "P": P, "W": W, "coll_q": coll_q, "kind": kind,
             "t_co": t_co, "lam_m_co": lam, "filt": filt, "success": bool(ws.get("success")),
             "grid": grid}
+
+
+def _check_filt(filt: dict, n: int):
+    """The shapes of the filtered collocation data for ``n`` intervals: (n, 3) for the
+    p_V / q_V / q_R ends, (n,) for D_l / D_r, a 1-D A_bar, one value for D_a, D_f, PpV_f
+    (else GuidanceInputError naming the key)."""
+    for k in KEYS:
+        a = filt[k]
+        want = {"D_l": (n,), "D_r": (n,)}.get(k, (n, 3))
+        if k in ("D_a", "D_f", "PpV_f"):
+            ok, text = a.size == 1, "one value"
+        elif k == "A_bar":
+            ok, text = a.ndim == 1, "a list"
+        else:
+            ok, text = a.shape == want, f"shape ({', '.join(map(str, want))})"
+        if not ok or not np.all(np.isfinite(a)):
+            raise GuidanceInputError(f"warm_start.filt.{k}: expected finite {text} for the "
+                                     f"{n} intervals of t_nodes")
 
 
 def _map_intervals(tn_old, kind_old, t_mid_new, kind_new):
