@@ -14,7 +14,7 @@ import test_core_fixtures as fx  # noqa: E402
 from ascent_guidance.core.atmospheric import (KEYS, CollocationTerms, apply_filtered,  # noqa: E402
                                               pack)
 from ascent_guidance.core.grid import sample_monitor  # noqa: E402
-from ascent_guidance.core.outer import _amax  # noqa: E402
+from ascent_guidance.core.newton import _amax  # noqa: E402
 from ascent_guidance.core.segments import build_segments, node_times  # noqa: E402
 from ascent_guidance.core.terminal import Jump, lambda_m_nodes  # noqa: E402
 from ascent_guidance.core.vacuum import propagate  # noqa: E402

@@ -19,6 +19,12 @@ from ascent_guidance.core.segments import PH_BOTH, PH_LIMIT, PH_SSME, build_segm
 from ascent_guidance.core.warmstart import _carry, _map_intervals, remap_filtered  # noqa: E402
 
 
+def _carry1(tm_old, kind_old, old, tm_new, kind_new, idx):
+    """_carry with one row of times for every column."""
+    return _carry(np.asarray(tm_old)[None], kind_old, old, np.asarray(tm_new)[None], kind_new,
+                  idx, True, np.zeros(old.shape[1], dtype=np.int64))
+
+
 def _case():
     # old: phase 1 on [0, 4] (4 intervals), phase 2 on [4, 10] (3 intervals)
     tn_old = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0])
@@ -36,7 +42,7 @@ def _mid(tn):
 def _carry_of(f, tn_old, kind_old, tn_new, kind_new):
     old = f(_mid(tn_old), kind_old)
     idx = _map_intervals(tn_old, kind_old, _mid(tn_new), kind_new)
-    return _carry(_mid(tn_old), kind_old, old, _mid(tn_new), kind_new, idx)
+    return _carry1(_mid(tn_old), kind_old, old, _mid(tn_new), kind_new, idx)
 
 
 def test_exponentials_of_one_sign_and_lines_are_carried_exactly():
@@ -70,7 +76,7 @@ def test_a_phase_with_one_old_interval_and_a_new_phase():
     tn_new = np.array([1.0, 1.5, 3.0, 6.0, 8.0])
     kind_new = np.array([PH_BOTH, PH_SSME, PH_SSME, PH_LIMIT])
     old = np.array([[4.0, -1.0], [1.0, 2.0], [3.0, 2.0]])
-    got = _carry(_mid(tn_old), kind_old, old, _mid(tn_new), kind_new,
+    got = _carry1(_mid(tn_old), kind_old, old, _mid(tn_new), kind_new,
                  _map_intervals(tn_old, kind_old, _mid(tn_new), kind_new))
     assert np.array_equal(got[0], old[0])                  # the only interval of phase 1
     assert np.array_equal(got[3], [0.0, 0.0])              # no old interval of phase 3
@@ -87,7 +93,7 @@ def test_a_component_that_changes_sign_is_interpolated_linearly():
     old = np.array([[-1.0], [0.0], [2.0]])
     tn_new = np.array([0.25, 1.25, 2.25, 3.0])
     kind_new = np.array([PH_SSME] * 3)
-    got = _carry(_mid(tn_old), kind_old, old, _mid(tn_new), kind_new,
+    got = _carry1(_mid(tn_old), kind_old, old, _mid(tn_new), kind_new,
                  _map_intervals(tn_old, kind_old, _mid(tn_new), kind_new))
     # new midpoints 0.75, 1.75 (between 0 and 2), 2.625 (held)
     np.testing.assert_allclose(got[:, 0], [-0.75, 0.5, 2.0],
@@ -104,7 +110,7 @@ def test_the_limit_arc_takes_the_interval_containing_the_midpoint():
     kind_new = np.array([PH_SSME, PH_LIMIT, PH_LIMIT, PH_LIMIT])
     tm = _mid(tn_new)
     idx = _map_intervals(tn_old, kind_old, tm, kind_new)
-    got = _carry(_mid(tn_old), kind_old, old, tm, kind_new, idx)
+    got = _carry1(_mid(tn_old), kind_old, old, tm, kind_new, idx)
     assert np.array_equal(got[1:, 0], old[idx[1:], 0])
     assert list(idx[1:]) == [1, 2, 3]
 

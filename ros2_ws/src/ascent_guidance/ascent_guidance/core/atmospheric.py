@@ -57,7 +57,7 @@ from .grid import SUBSTEPS, _monitor_points, _monitor_values, monitor_points
 from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-exported)
 from .slopes import MODEL, RL10Exit, _blend_many
 from .equidistribution import ALPHA_FLOOR, EXPONENT
-from .segments import PH_LIMIT, _node_times, aero_pv, phase_drag
+from .segments import PH_LIMIT, _node_move, aero_pv, phase_drag
 from .vacuum import coll_arrays
 
 
@@ -616,7 +616,7 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
     r_bar^2), :func:`_constant_terms`, the packed vector of atmospheric.pack (its last
     entry, P.p_V at t_f, left to the caller: the product of P(t_f) and the returned
     g_c(t_f) is numpy's), and the monitor of :func:`.grid._monitor_values` from the points'
-    forces, with the largest move of a node it causes (:func:`.segments._node_times` for
+    forces, with the largest move of a node it causes (:func:`.segments._node_move` for
     the phases and counts of the segments; 0 when the monitor is not usable). Returns
     (packed, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, g_c(t_f), the monitor's interval
     count, its points as the columns (t, R, V, P) of one array, edges, M, monitor usable,
@@ -656,11 +656,10 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
         Ra, Va, Pa, _EMPTY3, _EMPTY33, _EMPTY3, _EMPTY3, grav, atmos, N, N, r_s, v_s, W_s,
         g_s, mu, om, r_e, S, kinks, blend, lefts, widths, coef, ceil, breaks, flat, h_min,
         h_max, cn_scale, ca_scale)
-    go = np.empty(20 * n + 3)
     no = np.zeros(0)
     if status != 0 and status != 4:
         e3 = np.zeros((0, 3))
-        return (go, e3, e3, e3, no, no, no, no, no, np.zeros(3), n_mon, pts, no, no, False,
+        return (no, e3, e3, e3, no, no, no, no, no, np.zeros(3), n_mon, pts, no, no, False,
                 0.0, status, bad)
     for i in range(N + K):
         pa[i] = pa[i] * r2 / W_s
@@ -684,14 +683,8 @@ def _fused_terms(kind, m, t, tau, f, f_end, R, V, P, W, lam, k_a, with_mon, pl, 
         edges, M, mon_ok = _monitor_values(t[:n_mon + 1], tau[:n_mon], m[:n_mon + 1],
                                            kind[:n_mon], ts, Ps, A[N:], N1n[N:], pa[N:], Ae1,
                                            Ae2, substeps)
-        if mon_ok:     # (= outer._amax of the node times and t)
-            tn = _node_times(t, phases, counts, True, edges, M, floor, exponent)
-            for i in range(N):
-                d = abs(tn[i] - t[i])
-                if d > shift or d != d:
-                    shift = d
-                    if d != d:
-                        break
+        if mon_ok:
+            shift = _node_move(t, phases, counts, True, edges, M, floor, exponent)
     return (go, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, gc[N - 1].copy(), n_mon, pts, edges,
             M, mon_ok, shift, status, bad)
 

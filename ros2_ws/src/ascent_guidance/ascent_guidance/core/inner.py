@@ -73,9 +73,22 @@ def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
     if zs0 is None:
         zs0 = start_state(R0, V0)
     out = _inner_run(seg.t, seg.tau, seg.f, seg.f_mid, seg.f_end, *coll_arrays(coll), k, zs0,
-                     jump_args(seg, jump), MODEL, float(nv.r_fs),
-                     np.asarray(nv.plane_normal, dtype=float), np.array(lam0, dtype=float),
-                     int(max_iter), float(tol), float(step_cap), int(max_halvings))
+                     jump_args(seg, jump),
+                     *_newton_args(nv, lam0, max_iter, tol, step_cap, max_halvings))
+    return _newton_result(out, tol, max_iter, k)
+
+
+def _newton_args(nv, lam0, max_iter, tol, step_cap, max_halvings) -> tuple:
+    """The arguments of :func:`_inner_run` after the jump's: the model, the target
+    (r_fs, plane normal), the start and the iteration's limits."""
+    return (MODEL, float(nv.r_fs), np.asarray(nv.plane_normal, dtype=float),
+            np.array(lam0, dtype=float), int(max_iter), float(tol), float(step_cap),
+            int(max_halvings))
+
+
+def _newton_result(out, tol, max_iter, k):
+    """The :class:`.newton.NewtonResult` of :func:`_inner_run`'s output, ``aux`` the
+    :class:`.vacuum.Trajectory` (k = k_co, < 0: none)."""
     nr = result(out, tol, max_iter)
     if nr.aux is not None:
         nr.aux = Trajectory.from_sweep(*nr.aux, k)
@@ -96,15 +109,10 @@ def segments_and_newton(nv, t0, m0, rl10_on, on_limit, st, p_rl10, zs0, max_iter
         bool(on_limit), math.nan if st.t_co is None else float(st.t_co), float(st.D_a),
         np.array(counts, dtype=np.int64), nv.m_f, Ab, st.grid is not None, edges, M,
         ALPHA_FLOOR, EXPONENT, float(st.lam_m_co), jf, jrs, *coll_arrays(st.coll), zs0,
-        MODEL, float(nv.r_fs), np.asarray(nv.plane_normal, dtype=float),
-        np.array(st.lam0, dtype=float), int(max_iter), float(tol), float(step_cap),
-        int(max_halvings))
+        *_newton_args(nv, st.lam0, max_iter, tol, step_cap, max_halvings))
     seg = _segments(b[0], b[1], counts, n_ab, b[2], b[3], on_limit, *b[4:])
     jump = None if seg.k_co is None else Jump(nv, seg.m[seg.k_co], st.lam_m_co, p_rl10)
-    nr = result(out, tol, max_iter)
-    if nr.aux is not None:
-        nr.aux = Trajectory.from_sweep(*nr.aux, -1 if seg.k_co is None else seg.k_co)
-    return seg, jump, nr
+    return seg, jump, _newton_result(out, tol, max_iter, -1 if seg.k_co is None else seg.k_co)
 
 
 @njit

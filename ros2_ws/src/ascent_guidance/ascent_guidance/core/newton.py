@@ -38,6 +38,35 @@ def _inf_norm(F) -> float:
 
 
 @njit
+def _amax(x, y):
+    """max |x - y| over 1-D arrays of one size (NaN when an entry is NaN, 0.0 when empty):
+    the value of float(np.max(np.abs(x - y))) without the temporaries."""
+    if y.size != x.size:
+        raise ValueError("_amax: operands of different sizes")
+    m = 0.0
+    for i in range(x.size):
+        a = abs(x[i] - y[i])
+        if a > m or a != a:
+            m = a
+            if a != a:
+                break
+    return m
+
+
+@njit
+def _amax1(x):
+    """max |x| over a 1-D array (NaN when an entry is NaN, 0.0 when empty)."""
+    m = 0.0
+    for i in range(x.size):
+        a = abs(x[i])
+        if a > m or a != a:
+            m = a
+            if a != a:
+                break
+    return m
+
+
+@njit
 def newton_step(J, F, x, step_cap):
     """(dx = -J^-1 F, the step length s <= 1 that caps |s dx| at step_cap max(|x|, 1),
     whether dx is finite; a non-finite J or F gives no step); a singular J raises

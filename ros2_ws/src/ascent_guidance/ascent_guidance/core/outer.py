@@ -50,8 +50,8 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 from .inner import inner_newton, segments_and_newton, start_state
-from .newton import newton
-from .segments import build_segments, node_times
+from .newton import _amax, _amax1, newton
+from .segments import build_segments, node_move
 from .terminal import Jump, lambda_m_nodes, psi
 from .vacuum import propagate
 from .variational import jacobian
@@ -105,37 +105,6 @@ def _iterate(phase, x, seg, tr, nr, res_max):
             "t_a": None if seg.t_a is None else float(seg.t_a), "t_f": float(seg.t_f),
             "newton_iterations": int(nr.iterations), "residual_norm": res_max,
             "t": seg.t, "P": tr.P}
-
-
-@njit
-def _amax(x, y):
-    """max |x - y| over 1-D arrays of one size (NaN when an entry is NaN, 0.0 when empty):
-    the value of float(np.max(np.abs(x - y))) without the temporaries."""
-    if y.size != x.size:
-        raise ValueError("_amax: operands of different sizes")
-    m = 0.0
-    for i in range(x.size):
-        a = abs(x[i] - y[i])
-        if a > m or a != a:
-            m = a
-            if a != a:
-                break
-    return m
-
-
-@njit
-def _amax1(x):
-    """max |x| over a 1-D array (NaN when an entry is NaN, 0.0 when empty)."""
-    m = 0.0
-    for i in range(x.size):
-        a = abs(x[i])
-        if a > m or a != a:
-            m = a
-            if a != a:
-                break
-    return m
-
-
 
 
 def inner_solve(nv, seg, R0, V0, st: OuterState, jump, max_iter, tol, zs0=None):
@@ -427,7 +396,7 @@ def _node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr, opts, t
         return g, shift
     # the nodes build_segments would place with g for this iterate's phases (same t_co,
     # counts, lagged D_a and A_bar, so the same phase bounds)
-    return g, _amax(node_times(seg, g), seg.t)
+    return g, node_move(seg, g)
 
 
 def _near(dt_co, d_lam, d_coll, coll_scale, x, terms, opts, f):

@@ -25,6 +25,7 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 from .equidistribution import ALPHA_FLOOR, EXPONENT, _fractions
+from .newton import _amax
 
 PH_BOTH, PH_SSME, PH_LIMIT = 1, 2, 3
 
@@ -114,18 +115,15 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
     ``A_bar`` of another size than the limit arc's interval count is reported (ok False,
     ``why`` naming it; the arc then computed with A_bar = 0), not read past its end.
     """
-    T1, T2, c1, c2, a = nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar
-    why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m = _bounds(
-        T1, T2, c1, c2, a, float(t0), float(m0), bool(rl10_on), bool(on_limit),
-        math.nan if t_co is None else float(t_co), float(D_a))
-    phases, ta, tb, ms = phases[:n_ph], ta[:n_ph], tb[:n_ph], ms[:n_ph]
     if counts is None:
-        counts = _allocate(nv, n_intervals, ta, tb, m)
+        counts = interval_counts(nv, t0, m0, rl10_on, on_limit, t_co, n_intervals, D_a)
     counts, Ab, n_ab = _limit_data(counts, A_bar)
     edges, M = _NO_GRID if grid is None else grid
-    placed = _place(phases, ta, tb, ms, np.array(counts, dtype=np.int64), t, m, nv.m_f,
-                    T1, T2, c1, c2, a, Ab, grid is not None, edges, M, ALPHA_FLOOR, EXPONENT)
-    return _segments(why, phases, counts, n_ab, t_co, t_a, on_limit, *placed)
+    b = _build(nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar, float(t0), float(m0), bool(rl10_on),
+               bool(on_limit), math.nan if t_co is None else float(t_co), float(D_a),
+               np.array(counts, dtype=np.int64), nv.m_f, Ab, grid is not None, edges, M,
+               ALPHA_FLOOR, EXPONENT)
+    return _segments(b[0], b[1], counts, n_ab, b[2], b[3], on_limit, *b[4:])
 
 
 def interval_counts(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
@@ -135,12 +133,8 @@ def interval_counts(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
     why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m = _bounds(
         nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar, float(t0), float(m0), bool(rl10_on),
         bool(on_limit), math.nan if t_co is None else float(t_co), float(D_a))
-    return _allocate(nv, n_intervals, ta[:n_ph], tb[:n_ph], m)
-
-
-def _allocate(nv, n_intervals, ta, tb, m):
-    """:func:`allocate_intervals` over the phases' durations, the limit arc's from its start
-    mass ``m`` to the final mass."""
+    ta, tb = ta[:n_ph], tb[:n_ph]
+    # the limit arc's duration from its start mass m to the final mass
     tau3 = nv.c1 / nv.a_bar * math.log(max(m, nv.m_f * (1 + 1e-12)) / nv.m_f)
     return allocate_intervals(n_intervals, [float(x) for x in tb[:-1] - ta[:-1]] + [tau3])
 
@@ -328,6 +322,20 @@ def node_times(seg: Segments, grid) -> np.ndarray:
     return _node_times(seg.t, np.array(seg.phases, dtype=np.int64),
                        np.array(seg.counts, dtype=np.int64), grid is not None, edges, M,
                        ALPHA_FLOOR, EXPONENT)
+
+
+def node_move(seg: Segments, grid) -> float:
+    """The largest move of a node max |node_times(seg, grid) - seg.t| (monitor tracking)."""
+    edges, M = _NO_GRID if grid is None else grid
+    return _node_move(seg.t, np.array(seg.phases, dtype=np.int64),
+                      np.array(seg.counts, dtype=np.int64), grid is not None, edges, M,
+                      ALPHA_FLOOR, EXPONENT)
+
+
+@njit
+def _node_move(t, phases, counts, with_grid, edges, M, floor, exponent):
+    """:func:`node_move` on arrays."""
+    return _amax(_node_times(t, phases, counts, with_grid, edges, M, floor, exponent), t)
 
 
 @njit

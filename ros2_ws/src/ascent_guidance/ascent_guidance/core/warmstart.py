@@ -192,18 +192,20 @@ def _map_kernel(tn_old, kind_old, t_mid_new, kind_new):
 
 
 @njit
-def _carry(tm_old, kind_old, old, tm_new, kind_new, idx, interpolate=True):
-    """The interval values ``old`` (rows: old intervals with the times tm_old of their
-    values, phases kind_old; columns: components) at the new intervals (times tm_new,
-    phases kind_new): interpolated in time between those of the old intervals of the same
-    phase (held beyond the first and last), logarithmically where a component keeps one
-    strict sign over that phase (the atmospheric terms scale with the density, about
-    exponential in time along the ascent), linearly otherwise; a phase with one old interval
-    gives its value, one with none zeros; on the limit arc (and everywhere when not
-    ``interpolate``) the value of the old interval ``idx`` (:func:`_map_intervals`:
-    containing the midpoint; < 0: none, zeros)."""
-    n, nc = tm_new.size, old.shape[1]
+def _carry(t_old, kind_old, old, t_new, kind_new, idx, interpolate, grp):
+    """The interval values ``old`` (rows: old intervals, phases kind_old; columns:
+    components, column j with the times of row grp[j] of t_old) at the new intervals
+    (phases kind_new, times row grp[j] of t_new): interpolated in time between those of
+    the old intervals of the same phase (held beyond the first and last), logarithmically
+    where a component keeps one strict sign over that phase (the atmospheric terms scale
+    with the density, about exponential in time along the ascent), linearly otherwise; a
+    phase with one old interval gives its value, one with none zeros; on the limit arc (and
+    everywhere when not ``interpolate``) the value of the old interval ``idx``
+    (:func:`_map_intervals`: containing the midpoint; < 0: none, zeros)."""
+    n, nc, ng = t_new.shape[1], old.shape[1], t_old.shape[0]
     out = np.zeros((n, nc))
+    lo = np.empty(ng, dtype=np.int64)
+    hi = np.empty(ng, dtype=np.int64)
     for i in range(n):
         if idx[i] < 0:
             continue
@@ -216,32 +218,35 @@ def _carry(tm_old, kind_old, old, tm_new, kind_new, idx, interpolate=True):
             for j in range(nc):
                 out[i, j] = old[idx[i], j]
             continue
-        tm = tm_new[i]
-        lo = hi = -1                  # the old midpoints of this phase around tm
         first = last = -1
-        for c in range(tm_old.size):
+        lo[:] = -1                    # per row of times: the old times of this phase
+        hi[:] = -1                    # around the new one
+        for c in range(kind_old.size):
             if kind_old[c] != ph:
                 continue
             if first < 0:
                 first = c
             last = c
-            if tm_old[c] <= tm:
-                lo = c
-            elif hi < 0:
-                hi = c
+            for g in range(ng):
+                if t_old[g, c] <= t_new[g, i]:
+                    lo[g] = c
+                elif hi[g] < 0:
+                    hi[g] = c
         for j in range(nc):
-            if first == last or lo < 0 or hi < 0 or tm_old[lo] == tm:
+            g = grp[j]
+            tm, l, h = t_new[g, i], lo[g], hi[g]
+            if first == last or l < 0 or h < 0 or t_old[g, l] == tm:
                 # (an old time at tm: its value exactly, so that a re-solve on the same
                 # intervals starts from the same terms)
-                out[i, j] = old[first if lo < 0 else (last if hi < 0 else lo), j]
+                out[i, j] = old[first if l < 0 else (last if h < 0 else l), j]
                 continue
             pos = neg = True
             for c in range(first, last + 1):
                 if kind_old[c] == ph:
                     pos = pos and old[c, j] > 0.0
                     neg = neg and old[c, j] < 0.0
-            w = (tm - tm_old[lo]) / (tm_old[hi] - tm_old[lo])
-            a, b = old[lo, j], old[hi, j]
+            w = (tm - t_old[g, l]) / (t_old[g, h] - t_old[g, l])
+            a, b = old[l, j], old[h, j]
             if pos or neg:
                 s = 1.0 if pos else -1.0
                 out[i, j] = s * np.exp((1.0 - w) * np.log(s * a) + w * np.log(s * b))
@@ -261,7 +266,7 @@ def _at(key, linear):
 def _remap(tn_old, kind_old, old_flat, ncol, tn_new, kind_new, interpolate, grp, A_old):
     """:func:`remap_filtered` on arrays: the interval values ``old_flat`` (key after key,
     each (old intervals, ncol[key]) row-major, its times those of row grp[key]: midpoints,
-    left or right nodes) carried by :func:`_carry_all` into the same layout on the new
+    left or right nodes) carried by :func:`_carry` into the same layout on the new
     intervals, and the limit arc's A_bar from the old interval containing the new
     midpoint; (values, A_bar)."""
     # midpoints as Segments.t_mid forms them: a re-solve on the same intervals meets the
@@ -287,7 +292,7 @@ def _remap(tn_old, kind_old, old_flat, ncol, tn_new, kind_new, interpolate, grp,
         g[c0:c0 + ncol[key]] = grp[key]
         j += n_old * ncol[key]
         c0 += ncol[key]
-    cols = _carry_all(t_old, kind_old, old, t_new, kind_new, idx, interpolate, g)
+    cols = _carry(t_old, kind_old, old, t_new, kind_new, idx, interpolate, g)
     out = np.empty(n_new * nc)
     j = c0 = 0
     for key in range(ncol.size):
@@ -315,26 +320,6 @@ def _remap(tn_old, kind_old, old_flat, ncol, tn_new, kind_new, interpolate, grp,
                 Ab[c] = A_old[pos[j]]
             c += 1
     return out, Ab
-
-
-@njit
-def _carry_all(t_old, kind_old, old, t_new, kind_new, idx, interpolate, grp):
-    """:func:`_carry` of the columns of ``old`` with the times of row ``grp[j]`` of t_old /
-    t_new for column j."""
-    out = np.zeros((t_new.shape[1], old.shape[1]))
-    for g in range(t_old.shape[0]):
-        cols = np.nonzero(grp == g)[0]
-        if cols.size == 0:
-            continue
-        sub = np.empty((old.shape[0], cols.size))
-        for r in range(old.shape[0]):
-            for c in range(cols.size):
-                sub[r, c] = old[r, cols[c]]
-        res = _carry(t_old[g], kind_old, sub, t_new[g], kind_new, idx, interpolate)
-        for r in range(res.shape[0]):
-            for c in range(cols.size):
-                out[r, cols[c]] = res[r, c]
-    return out
 
 
 def remap_filtered(filt: dict, tn_old, kind_old, seg, interpolate: bool = True,
