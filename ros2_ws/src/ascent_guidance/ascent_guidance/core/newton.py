@@ -43,22 +43,21 @@ def _amax(x, y):
     the value of float(np.max(np.abs(x - y))) without the temporaries."""
     if y.size != x.size:
         raise ValueError("_amax: operands of different sizes")
-    m = 0.0
-    for i in range(x.size):
-        a = abs(x[i] - y[i])
-        if a > m or a != a:
-            m = a
-            if a != a:
-                break
-    return m
+    return _max_abs(x, y, True)
 
 
 @njit
 def _amax1(x):
     """max |x| over a 1-D array (NaN when an entry is NaN, 0.0 when empty)."""
+    return _max_abs(x, x, False)
+
+
+@njit
+def _max_abs(x, y, diff):
+    """max |x - y| (``diff``) or max |x|, the first NaN ending the scan."""
     m = 0.0
     for i in range(x.size):
-        a = abs(x[i])
+        a = abs(x[i] - y[i]) if diff else abs(x[i])
         if a > m or a != a:
             m = a
             if a != a:
