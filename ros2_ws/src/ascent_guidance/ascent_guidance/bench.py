@@ -11,15 +11,19 @@ Prints one JSON object (and writes it to FILE with --out):
   hg_warm_inner_only_ms_median / _p99   the same with ``warm_inner_only`` (paper Sec. IV.B:
                         no outer loop; Newton on [lambda_0, t_co], collocation terms lagged)
   hg_warm_split_ms      where a full warm re-solve spends its time: mean ms per re-solve
-                        in the outer loop's calls of the core's parts (:func:`solve_split`:
-                        the inner Newton, one compiled call with its propagations and
-                        Jacobians, or, once the interval split is set, the segments and
-                        the inner Newton in one call (``segments`` then times only the
-                        first iteration's: splits before this are not comparable part by
-                        part); the collocation terms with the nodal
-                        models, node placement, ...; timers
-                        around the parts add about 1 us per call), outer iterations per
-                        re-solve and ms_per_outer_iteration
+                        in the outer loop's calls of the core's parts (:func:`solve_split`):
+                        ``compiled_loop``, the iterations that run as one compiled call
+                        (core.outer_loop: segments, inner Newton, mass costate, the fused
+                        collocation terms and the outer update, all inside, not split);
+                        the parts of the iterations run in Python (the first of a phase,
+                        whose interval split is not set yet, and every iteration of a wind
+                        model, J2, linear / Simpson terms): the inner Newton, one compiled
+                        call with its propagations and Jacobians, or the segments and the
+                        inner Newton in one call; the collocation terms with the nodal
+                        models, node placement, the outer update, ... (splits before the
+                        compiled loop are not comparable part by part; timers around the
+                        parts add about 1 us per call), outer iterations per re-solve and
+                        ms_per_outer_iteration
   hg_cold_split_ms      the same for the cold launch solve
   nodes_scaling         {nodes: cold launch solve ms} for 10, 20, 33, 66, 100 nodes
   nodes_scaling_newton_step_us  {nodes: one residual + analytic Jacobian, microseconds}
@@ -164,6 +168,7 @@ def core_timings(rep: int, max_pairs: int | None) -> dict:
 # owner is the module or class the caller looks the name up in (outer imports
 # inner_newton, build_segments, ... by name)
 SPLIT_PARTS = (
+    ("compiled_loop", "outer_loop", "run", None),      # whole iterations, compiled
     ("inner_newton", "outer", "inner_newton", None),   # compiled: propagation, Psi, A16
     ("segments_and_newton", "outer", "segments_and_newton", None),  # both in one call
     ("collocation_terms", "CollocationTerms", "raw_terms", None),
@@ -171,7 +176,7 @@ SPLIT_PARTS = (
     ("fused_terms", "atmospheric", "_fused_terms", "collocation_terms"),  # compiled, default
     ("node_placement", "outer", "_node_shift", None),
     ("segments", "outer", "build_segments", None),
-    ("anderson", "outer", "_anderson", None),
+    ("outer_update", "outer", "_advance", None),      # compiled: Eqs. 41-42, Anderson
     ("mass_costate", "outer", "lambda_m_nodes", None),
 )
 
@@ -188,9 +193,10 @@ def solve_split(pairs) -> dict:
     terms need Python around them), so the parts and ``other`` (the rest: the outer loop's own work,
     set-up, warm start) add up to ``total``. The functions are wrapped in timers for the
     measurement only and put back afterwards; the first pass is a warm-up."""
-    from ascent_guidance.core import atmospheric, outer, solve
+    from ascent_guidance.core import atmospheric, outer, outer_loop, solve
     from ascent_guidance.core.atmospheric import CollocationTerms
-    owners = {"outer": outer, "CollocationTerms": CollocationTerms, "atmospheric": atmospheric}
+    owners = {"outer": outer, "CollocationTerms": CollocationTerms, "atmospheric": atmospheric,
+              "outer_loop": outer_loop}
     top_labels = {p[0] for p in SPLIT_PARTS if p[3] is None}
     acc = dict.fromkeys([p[0] for p in SPLIT_PARTS], 0.0)
     active: list = []          # labels of the timed calls in progress

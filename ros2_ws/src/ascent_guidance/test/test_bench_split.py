@@ -5,12 +5,13 @@ import pytest
 
 from ascent_guidance import bench
 from ascent_guidance.core import Environment, GuidanceProblem, solve
-from ascent_guidance.core import atmospheric, outer
+from ascent_guidance.core import atmospheric, outer, outer_loop
 from ascent_guidance.core.atmospheric import CollocationTerms
 from ascent_guidance.core.errors import GuidanceInputError
 from vehicle_sim.vehicle import load_vehicle
 
-OWNERS = {"outer": outer, "CollocationTerms": CollocationTerms, "atmospheric": atmospheric}
+OWNERS = {"outer": outer, "CollocationTerms": CollocationTerms, "atmospheric": atmospheric,
+          "outer_loop": outer_loop}
 
 
 def originals():
@@ -31,13 +32,15 @@ def test_split_of_a_solve(vacuum_launch):
     assert originals() == before
     ref = solve(vacuum_launch)
     assert sp["outer_iterations"] == ref.outer_iterations
-    # every part the vacuum solve runs was timed (the fused terms: inverse-square gravity;
-    # the separate nodal models only where a wind model or J2 needs them; the segments and
-    # the inner Newton separately in the first iteration, together once the split is set)
-    for k in ("inner_newton", "segments_and_newton", "collocation_terms", "fused_terms",
-              "segments", "mass_costate", "anderson"):
+    # every part the vacuum solve runs was timed: the first iteration of each phase in
+    # Python (its interval split not set yet: the segments and the inner Newton apart, the
+    # fused terms of inverse-square gravity, the compiled outer update), then the compiled
+    # loop; the separate nodal models only where a wind model or J2 needs them, the
+    # segments and the inner Newton together only in those models' iterations
+    for k in ("compiled_loop", "inner_newton", "collocation_terms", "fused_terms",
+              "segments", "mass_costate", "outer_update"):
         assert sp[k] > 0.0, k
-    assert sp["nodal_models"] == 0.0
+    assert sp["nodal_models"] == 0.0 and sp["segments_and_newton"] == 0.0
     assert sp["fused_terms"] <= sp["collocation_terms"]
 
 

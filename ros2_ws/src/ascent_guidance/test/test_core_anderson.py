@@ -1,11 +1,12 @@
-"""outer._anderson: the Gram matrix carried between calls (only its new row formed) gives the
-iterates of a Gram matrix formed afresh every call, bit for bit, through the memory's
-trimming at its depth; and the iteration reaches the fixed point of a linear map, which a
-linear solve gives independently."""
+"""outer_step._anderson_step (the outer loop's Anderson step on its buffers): the Gram matrix
+carried between calls (only its new row formed) gives the iterates of a Gram matrix formed
+afresh every call, bit for bit, through the memory's trimming at its depth; and the
+iteration reaches the fixed point of a linear map, which a linear solve gives
+independently."""
 import numpy as np
 import pytest
 
-from ascent_guidance.core.outer import _anderson
+from ascent_guidance.core.outer_step import _anderson_mem, _anderson_step, new_memory
 
 
 def _map(d=12, seed=4):
@@ -19,44 +20,50 @@ def _map(d=12, seed=4):
 @pytest.mark.parametrize("depth", [1, 3, 10])
 def test_carried_gram_matrix_gives_the_same_iterates_and_the_fixed_point(depth):
     M, c = _map()
-    beta = np.full(c.size, 0.6)
-    w = np.linspace(0.5, 2.0, c.size)
-    mem_carried, mem_fresh = [], []
-    y1 = y2 = np.zeros(c.size)
+    d = c.size
+    beta = np.full(d, 0.6)
+    w = np.linspace(0.5, 2.0, d)
+    mem = new_memory(depth)
+    fresh = (np.empty((depth + 1, d)), np.empty((depth + 1, d)), np.empty((depth, d)),
+             np.empty((depth, d)), np.empty((depth, d)), np.empty((depth, depth)),
+             np.zeros(2, dtype=np.int64))
+    y1 = y2 = np.zeros(d)
     for k in range(200):
-        y1 = _anderson(mem_carried, y1, M @ y1 + c, beta, w, depth)      # the same w
-        y2 = _anderson(mem_fresh, y2, M @ y2 + c, beta, w.copy(), depth)  # formed afresh
+        y1, mem = _anderson_step(mem, y1, M @ y1 + c, beta, w, depth)       # carried
+        y2 = _anderson_mem(*fresh, y2, M @ y2 + c, beta, w, False, depth)    # formed afresh
         assert np.array_equal(y1, y2), k
-        assert mem_carried[0].shape[0] <= depth + 1
-    y_star = np.linalg.solve(np.eye(c.size) - M, c)
+        assert mem[6][0] <= depth + 1
+    y_star = np.linalg.solve(np.eye(d) - M, c)
     assert np.max(np.abs(y1 - y_star)) < 1e-8 * np.max(np.abs(y_star))
 
 
 def test_a_vector_of_another_size_starts_the_memory_afresh():
     M, c = _map()
     beta, w = np.ones(c.size), np.ones(c.size)
-    mem = []
+    mem = new_memory(5)
     y = np.zeros(c.size)
     for _ in range(3):
-        y = _anderson(mem, y, M @ y + c, beta, w, 5)
-    z = _anderson(mem, np.zeros(4), np.ones(4), np.ones(4), np.ones(4), 5)
-    assert np.array_equal(z, np.ones(4)) and mem[0].shape == (1, 4)   # the relaxed step
+        y, mem = _anderson_step(mem, y, M @ y + c, beta, w, 5)
+    assert mem[6][0] == 3
+    z, mem = _anderson_step(mem, np.zeros(4), np.ones(4), np.ones(4), np.ones(4), 5)
+    assert np.array_equal(z, np.ones(4))                       # the relaxed step
+    assert mem[0].shape == (6, 4) and mem[6][0] == 1
 
 
 def test_a_failed_step_empties_the_memory():
     # a non-finite residual makes the least squares fail: the relaxed step is returned and
-    # the memory is emptied (as the outer loop's clear() does), so the next call starts afresh
+    # the memory is emptied (as the outer loop's reset does), so the next call starts afresh
     M, c = _map()
     beta, w = np.full(c.size, 0.6), np.ones(c.size)
-    mem = []
+    mem = new_memory(5)
     y = np.zeros(c.size)
     for _ in range(3):
-        y = _anderson(mem, y, M @ y + c, beta, w, 5)
-    assert len(mem) and mem[0].shape[0] == 3
+        y, mem = _anderson_step(mem, y, M @ y + c, beta, w, 5)
+    assert mem[6][0] == 3
     g = M @ y + c
     g[2] = np.inf
-    z = _anderson(mem, y, g, beta, w, 5)
-    assert mem == []
+    z, mem = _anderson_step(mem, y, g, beta, w, 5)
+    assert mem[6][0] == 0 and mem[6][1] == 0
     assert np.array_equal(z, y + beta * (g - y))
-    y2 = _anderson(mem, y, M @ y + c, beta, w, 5)
-    assert np.array_equal(y2, y + beta * (M @ y + c - y)) and mem[0].shape[0] == 1
+    y2, mem = _anderson_step(mem, y, M @ y + c, beta, w, 5)
+    assert np.array_equal(y2, y + beta * (M @ y + c - y)) and mem[6][0] == 1

@@ -122,22 +122,22 @@ def test_costate_jump_at_cutoff_along_1R(atmosphere):
 @pytest.mark.parametrize("atmosphere", [False, True])
 def test_history_primers_are_those_of_einsum(atmosphere):
     # the primers of all iterates in one compiled call (problem._primers) against the formula
-    # they replace, on the iterates of a solve (the sweep's strided costates) and on
+    # they replace, on the iterates of a solve (the sweep's strided costates, also those the
+    # compiled outer loop records) and on
     # contiguous copies (einsum itself)
-    from ascent_guidance.core import outer, problem
+    from ascent_guidance.core import problem
     cap = []
-    real = outer._iterate
+    real = problem._outer_history
 
-    def keep(*a):
-        it = real(*a)
-        cap.append(it["P"])
-        return it
+    def keep(iterates, sc):
+        cap.extend(it["P"] for it in iterates)
+        return real(iterates, sc)
 
-    outer._iterate = keep
+    problem._outer_history = keep
     try:
         _launch(atmosphere, 12)
     finally:
-        outer._iterate = real
+        problem._outer_history = real
     assert len(cap) > 5 and all(P.strides[1] == 16 for P in cap)
     for Ps in (cap, [np.ascontiguousarray(P) for P in cap]):
         got = problem._primers(Ps)

@@ -480,25 +480,31 @@ class CollocationTerms:
         return dict(ends, D_l=D_l, D_r=D_r, A_bar=A_bar, D_a=D_a, D_f=D_f,
                     PpV_f=np.array([traj.P[-1] @ na.gc[N - 1]]))
 
+    def fused_args(self) -> tuple:
+        """The arguments of :func:`_fused_terms` after the collocation terms and before the
+        phases: the vehicle's exit-pressure areas and c1, the monitor's substeps, the
+        gravity model (0 none, 1 inverse square), the atmosphere switch, the scales and the
+        compiled models' data."""
+        sc, nv = self.sc, self.nv
+        grav = 1 if self.gravity == "inverse-square" else 0
+        aero = self.aero.tables() if self.atmosphere else _NO_AERO
+        return (nv.Ae1, nv.Ae2, nv.c1, SUBSTEPS, grav, self.atmosphere, sc.r, sc.v, sc.W, sc.g,
+                sc.r ** 2, *self._model, *MODEL, *aero)
+
     def _fused_raw(self, seg, traj, lam_nodes, coll, prefetch_monitor):
         """:meth:`raw_terms` of the paper's constant terms (no wind model, no J2) in one
         compiled call (:func:`_fused_terms`): the nodal models at the nodes and at the
         monitor's points (``prefetch_monitor``), the interval terms, their packed vector
         (:meth:`packed`) and the monitor (:meth:`monitor_kept`); the same numbers as the
         separate calls."""
-        sc, nv = self.sc, self.nv
         self._prefetched = self._kept = None
         if prefetch_monitor and not self.atmosphere:      # (no monitor without atmosphere)
             self.monitor_points(seg, traj, coll)
         with_mon = bool(prefetch_monitor and self.atmosphere)
-        grav = 1 if self.gravity == "inverse-square" else 0
-        aero = self.aero.tables() if self.atmosphere else _NO_AERO
         out = _fused_terms(seg.kind, seg.m, seg.t, seg.tau, seg.f, seg.f_end, traj.R, traj.V,
                            traj.P, traj.W, np.asarray(lam_nodes, dtype=float),
                            -1 if seg.k_a is None else seg.k_a, with_mon, *coll_arrays(coll),
-                           nv.Ae1, nv.Ae2, nv.c1, SUBSTEPS, grav, self.atmosphere, sc.r, sc.v,
-                           sc.W, sc.g, sc.r ** 2, *self._model, *MODEL, *aero,
-                           np.array(seg.phases, dtype=np.int64),
+                           *self.fused_args(), np.array(seg.phases, dtype=np.int64),
                            np.array(seg.counts, dtype=np.int64), ALPHA_FLOOR, EXPONENT)
         (go, a_p, a_v, a_r, D_l, D_r, A_bar, D_a, D_f, gc_f, n_mon, pts, edges, M, mon_ok,
          shift, status, bad) = out
@@ -750,6 +756,18 @@ def unpack_layout(like) -> list:
         v = like[k]
         out.append((k, i, i + v.size, None if v.ndim == 1 else v.shape))
         i += v.size
+    return out
+
+
+def packed_layout(n: int, size: int) -> list:
+    """:func:`unpack_layout` of the packed terms of ``n`` intervals in ``size`` entries (the
+    limit arc's A_bar takes what the others leave)."""
+    shapes = [(n, 3)] * 6 + [(n,), (n,), (size - 20 * n - 3,), (1,), (1,), (1,)]
+    out, i = [], 0
+    for k, shape in zip(KEYS, shapes):
+        j = i + int(np.prod(shape))
+        out.append((k, i, j, None if len(shape) == 1 else shape))
+        i = j
     return out
 
 

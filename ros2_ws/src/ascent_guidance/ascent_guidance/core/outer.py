@@ -47,13 +47,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vehicle_sim.jit import njit
-
+from . import outer_loop as _outer_loop
 from .inner import inner_newton, segments_and_newton, start_state
-from .newton import _amax, _amax1, newton
-from .segments import build_segments, node_move
+from .newton import _amax1, newton, result
+from .outer_loop import MODEL_ERROR, NONFINITE, _homotopy, _tolerances
+from .outer_step import (CONVERGED, HAS_GRID, NEWTON_FAILED, OUTER_RES, REGRID, T_CO,
+                         LoopState, _advance)
+from .segments import _WHY, _segments, build_segments, node_move
+from .slopes import MODEL
 from .terminal import Jump, lambda_m_nodes, psi
-from .vacuum import propagate
+from .vacuum import Trajectory, propagate
 from .variational import jacobian
 
 
@@ -72,7 +75,6 @@ class OuterState:
     PpV_f: float = 0.0               # lagged P.p_V at t_f
     D_f: float = 0.0                 # lagged A + A_e1 p_a at t_f
     filt: dict | None = None         # filtered collocation data (Eq. 42)
-    raw: dict | None = None          # unfiltered collocation data of the last iteration
     lam_m_nodes: np.ndarray | None = None
     x_h: float = 0.0                 # homotopy gain x of Eq. 42
     homotopy_started: bool = False
@@ -156,29 +158,75 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
 
     ``terms``: None (pure vacuum) or a :class:`.atmospheric.CollocationTerms`.
     Model errors (e.g. an iterate below the atmosphere table) end the loop with ok=False.
+    Each iteration: the segments and the inner Newton, lambda_m from H(t_f) = 0, the
+    collocation terms (with the node monitor) and the outer update
+    (:func:`.outer_step._advance`). Where every step is compiled (:func:`.outer_loop.eligible`)
+    the iterations run in one compiled call (:func:`.outer_loop.run`), else here.
     """
-    from .atmospheric import apply_filtered, pack, unpack, unpack_layout
+    from .atmospheric import KEYS, _raise_status, apply_filtered, pack, packed_layout, unpack
     n_newton = 0
     newton_failed = False
     hist: list = []
     last = None
     converged = False
     msg = ""
-    acc: list = []
-    acc_mode = None
-    wts = None
-    outer_res = 0.0
-    k = 0
     its: list = []
-    filt_packed = (None, None)       # (st.filt, pack(st.filt)) when this loop set st.filt
-    betas: dict = {}                 # Anderson mixing vectors by (size, x, n2, nM)
-    layout = (None, None)            # (key, unpack layout of st.raw)
     phase = "vacuum" if terms is None else "atmosphere"
     zs0 = start_state(R0, V0)        # (the inner Newton's start state, one per solve)
     p_rl10 = None if terms is None else terms.p_rl10
-    for k in range(1, opts["max_outer_iterations"] + 1):
-        # inexact inner solves while the outer loop is far from stationary
-        tol_k = max(opts["tol_newton"], opts.get("inexact", 0.0) * outer_res)
+    lp = LoopState.of(st, terms, pack)
+    tol, hp = _tolerances(opts), _homotopy(terms)
+    k_max = opts["max_outer_iterations"]
+    k = 0
+
+    def store():
+        lp.store(st, terms, unpack, packed_layout, apply_filtered)
+
+    while k < k_max:
+        k += 1
+        if _outer_loop.eligible(st, terms, opts):
+            r = _outer_loop.run(nv, t0, m0, rl10_on, on_limit, terms, st, lp, zs0, k, k_max,
+                                n_newton, opts, MODEL, opts.get("regrid") is not None)
+            k, n_newton = r.k, r.n_newton
+            counts = st.counts
+            hist.extend((int(h[0]), int(h[1]), float(h[2]), float(h[3]), float(h[4]),
+                         float(h[5]), float(h[6])) for h in r.hist)
+            its.extend({"phase": phase, "x": float(c[5]),
+                        "t_co": None if math.isnan(c[0]) else float(c[0]),
+                        "t_a": None if math.isnan(c[1]) else float(c[1]), "t_f": float(c[2]),
+                        "newton_iterations": int(c[3]), "residual_norm": float(c[4]),
+                        "t": r.rec_t[i], "P": r.rec_zc[i].real} for i, c in enumerate(r.rec))
+            if r.last is not None:
+                b, o, fv_used, lam_m_used = r.last
+                seg = _segments(b[0], b[1], list(counts), None, b[2], b[3], on_limit, *b[4:])
+                tr = Trajectory.from_sweep(*o[2], -1 if seg.k_co is None else seg.k_co)
+                jump = (None if seg.k_co is None else
+                        Jump(nv, seg.m[seg.k_co], lam_m_used, p_rl10))
+                coll = (_coll_of(unpack(fv_used, None, packed_layout(seg.tau.size,
+                                                                     fv_used.size)))
+                        if fv_used.size else None)
+                last = (seg, tr, jump, o[1], coll)
+                st.lam_m_nodes = r.lam
+            store()
+            if r.why_k:
+                msg = f"outer iteration {r.why_k}: phase structure broke ({_WHY[r.why]})"
+            if r.end == REGRID:
+                opts = _regrid(st, lp, opts, last[0], last[1], last[4])
+                continue
+            if r.end == CONVERGED:
+                converged = True
+            elif r.end in (NONFINITE, NEWTON_FAILED):
+                nr = result(r.out, r.tol_k, opts["max_newton_iterations"])
+                msg = f"outer iteration {k}: Newton: {nr.message}"
+                newton_failed = True
+            elif r.end == MODEL_ERROR:
+                try:
+                    _raise_status(r.status, r.bad)
+                except (ValueError, FloatingPointError) as exc:
+                    msg = f"outer iteration {k}: model evaluation failed ({exc})"
+            break
+        # one iteration here: the models or the inner-loop-only Newton need Python
+        tol_k = max(opts["tol_newton"], opts.get("inexact", 0.0) * float(lp.sv[OUTER_RES]))
         if st.counts is not None and not opts.get("inner_only"):
             # the segments and the inner Newton in one compiled call (the same numbers as
             # build_segments and inner_solve; the compiled iteration raises nothing)
@@ -206,6 +254,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
                 msg = f"outer iteration {k}: model evaluation failed ({exc})"
                 break
+        lp.sv[T_CO] = math.nan if st.t_co is None else st.t_co
         n_newton += nr.iterations
         res_max = _amax1(nr.residual)
         if nr.aux is None or not math.isfinite(res_max):
@@ -232,18 +281,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             # (the gain of this update's Eq. 42 step is the refresh's, for the next update)
             its.append(_iterate(phase, opts.get("refresh", 0.0), seg, tr, nr, res_max))
             break
-        d_lam = dt_co = 0.0
-        y = [_EMPTY]
-        g = [_EMPTY]
-        if seg.k_co is not None:
-            d_lam = lam[seg.k_co] - st.lam_m_co
-            # Eq. 41: dt_co = (h_RL10 - h_co) / (V_co . 1_R)
-            Rc, Vc = tr.R[seg.k_co], tr.V[seg.k_co]
-            rc = math.sqrt(Rc.dot(Rc))          # (= np.linalg.norm)
-            dt_co = (nv.h_rl10 - (rc - 1.0)) / (Vc @ Rc / rc)
-            y = [np.array([st.t_co, st.lam_m_co])]
-            g = [np.array([st.t_co + dt_co, lam[seg.k_co]])]
-        d_coll, coll_scale, x = 0.0, 1.0, 1.0
+        go, sizes = _EMPTY, _NO_SIZES
         if terms is not None:
             try:
                 # the monitor's points with the nodes when _node_shift will sample it
@@ -253,104 +291,37 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             except (ValueError, FloatingPointError) as exc:
                 msg = f"outer iteration {k}: model evaluation failed ({exc})"
                 break
-            x = terms.gain(st, k, dt_co)
-            go = terms.packed(raw)      # (= pack(raw))
-            # st.filt set by the last iteration: its packed vector is the one it came from
-            yo = (np.zeros_like(go) if st.filt is None else
-                  filt_packed[1] if filt_packed[0] is st.filt else pack(st.filt))
-            d_coll = _amax(go, yo)
-            coll_scale = 1.0 + _amax1(go)
-            y.append(yo)
-            g.append(go)
-            st.raw = raw
-        hist.append((k, nr.iterations, res_max, dt_co, d_lam, d_coll, x))
-        its.append(_iterate(phase, 0.0 if terms is None else x, seg, tr, nr, res_max))
+            go = np.ascontiguousarray(terms.packed(raw), dtype=float)     # (= pack(raw))
+            sizes = np.array([raw[kk].size for kk in KEYS], dtype=np.int64)
         g_new, shift = (_node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr,
-                                    opts, terms)
-                        if nr.ok and _near(dt_co, d_lam, d_coll, coll_scale, x, terms, opts,
-                                           TRACK_LOOSENESS) else (None, 0.0))
-        stationary = (abs(dt_co) <= opts["tol_time"] and abs(d_lam) <= opts["tol_lambda_m"]
-                      and d_coll <= opts["tol_coll"] * coll_scale
-                      and (terms is None or x >= terms.x_max)
-                      and shift <= NODE_SHIFT_TOL * opts["tol_time"])
-        strict = res_max <= opts["tol_newton"]
-        if opts.get("regrid") is not None and nr.ok and seg.ok and _near(
-                dt_co, d_lam, d_coll, coll_scale, x, terms, opts, REGRID_LOOSENESS):
-            # node placement (.grid) from the nearly converged solution, then on to
-            # convergence on the new nodes (same counts; the collocation terms of interval
-            # i start from those of the old interval i)
-            st.grid = opts["regrid"](seg, tr, st.coll)
-            opts = dict(opts, regrid=None)
-            acc.clear()
-            acc_mode = None
+                                    opts, terms) if nr.ok else (None, 0.0))
+        ne, nM = ((np.ascontiguousarray(g_new[0], dtype=float),
+                   np.ascontiguousarray(g_new[1], dtype=float)) if g_new is not None
+                  else (lp.edges, lp.M))
+        kco = -1 if seg.k_co is None else seg.k_co
+        code, row, lp.fv, lp.edges, lp.M, lp.mem, lp.w = _advance(
+            k, kco, tr.R[max(kco, 0)], tr.V[max(kco, 0)], float(lam[kco]) if kco >= 0 else 0.0,
+            float(nv.h_rl10), terms is not None, go, sizes, bool(nr.ok), bool(seg.ok),
+            float(res_max), ne, nM, g_new is not None, float(shift),
+            opts.get("regrid") is not None, bool(opts["accelerate"]), lp.sv, lp.fv, lp.edges,
+            lp.M, lp.mem, lp.w, tol, hp)
+        x = float(row[4])
+        hist.append((k, nr.iterations, res_max, float(row[1]), float(row[2]), float(row[3]),
+                     x))
+        its.append(_iterate(phase, 0.0 if terms is None else x, seg, tr, nr, res_max))
+        store()
+        if code == REGRID:
+            opts = _regrid(st, lp, opts, seg, tr, st.coll)
             continue
-        if nr.ok and strict and seg.ok and stationary:
+        if code == CONVERGED:
             converged = True
             break
-        # monitor tracking: the monitor M joins the Anderson vector (below) when the sizes
-        # match; otherwise (or outside the accelerated phase) it is taken as sampled
-        track_M = (g_new is not None and st.grid is not None
-                   and np.size(g_new[1]) == np.size(st.grid[1]))
-        if not track_M and g_new is not None:
-            st.grid = g_new
-        outer_res = max(abs(dt_co), abs(d_lam), d_coll / coll_scale, shift)
-        if not nr.ok:
+        if code == NEWTON_FAILED:
             # a failed inner Newton ends the solve at once (the outer update would be
             # computed from a trajectory that does not meet the terminal conditions)
             msg = f"outer iteration {k}: Newton: {nr.message}"
             newton_failed = True
             break
-        # next iterate: Anderson on the whole outer vector (plain filter during the ramp)
-        n2 = y[0].size
-        full = terms is None or x >= terms.x_max or x == 0.0
-        mode = ("full" if x > 0 else "times") if full else None
-        nM = 0
-        if track_M and mode == "full" and opts["accelerate"]:
-            # the node monitor extrapolated with the rest (ANDERSON_MONITOR_WEIGHT); the
-            # edges are those of this iterate's sample
-            nM = np.size(g_new[1])
-            y.append(np.asarray(st.grid[1], dtype=float))
-            g.append(np.asarray(g_new[1], dtype=float))
-            mode = "full+monitor"
-        elif track_M:
-            st.grid = g_new
-        yv, gv = np.concatenate(y), np.concatenate(g)
-        # mixing: 1 for t_co, lambda_m (the full Eq. 41 step) and the monitor, x for the rest
-        # (one array per layout and gain: the Anderson step only reads it)
-        bkey = (yv.size, float(x), n2, nM)
-        beta = betas.get(bkey)
-        if beta is None:
-            beta = betas[bkey] = np.full(yv.size, float(x))
-            beta[:n2] = 1.0
-            if nM:
-                beta[yv.size - nM:] = 1.0
-        if not opts["accelerate"] or mode is None or mode != acc_mode:
-            acc.clear()
-        acc_mode = mode
-        if mode == "times":      # x = 0: collocation frozen at zero, accelerate t_co, lambda_m
-            yn = yv.copy()
-            yn[:n2] = (_anderson(acc, yv[:n2], gv[:n2], np.ones(n2), _W_TIMES[n2])
-                       if opts["accelerate"] else gv[:n2])
-        elif mode in ("full", "full+monitor") and opts["accelerate"]:
-            if not acc:
-                wts = _weights(n2, st.raw, gv[n2:gv.size - nM],
-                               gv[gv.size - nM:] if nM else None)
-            yn = _anderson(acc, yv, gv, beta, wts)
-        else:
-            yn = yv + beta * (gv - yv)          # Eq. 42 filter (and full Eq. 41 step)
-        if nM:
-            st.grid = (g_new[0], np.maximum(yn[-nM:], 0.0))
-            yn = yn[:-nM]
-        if n2:
-            st.t_co, st.lam_m_co = float(yn[0]), float(yn[1])
-        if terms is not None:
-            # (the layout follows from the interval count and the limit arc's)
-            lkey = (st.raw["pV_l"].shape, st.raw["A_bar"].size)
-            if layout[0] != lkey:
-                layout = (lkey, unpack_layout(st.raw))
-            st.filt = unpack(yn[n2:], st.raw, layout[1])
-            filt_packed = (st.filt, yn[n2:])
-            apply_filtered(st, st.filt)
     if last is None:
         return OuterOutcome(False, msg or "no iteration completed", st, None, None, None,
                             np.full(6, np.nan), k, n_newton, hist, None, its, newton_failed)
@@ -365,9 +336,26 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                         newton_failed)
 
 
-REGRID_LOOSENESS = 1e6     # the node re-placement waits for the outer tolerances x this
-TRACK_LOOSENESS = 1e6      # monitor tracking starts at the outer tolerances x this
-NODE_SHIFT_TOL = 1.0       # monitor tracking: nodes stationary to this x tol_time
+def _regrid(st, lp, opts, seg, tr, coll) -> dict:
+    """Node placement (.grid) from the nearly converged solution (seg, tr, propagated with
+    ``coll``), then on to convergence on the new nodes (same counts; the collocation terms
+    of interval i start from those of the old interval i; the Anderson memory cleared):
+    the loop's options without the pending re-placement."""
+    st.grid = opts["regrid"](seg, tr, coll)
+    lp.clear_memory()
+    lp.sv[HAS_GRID] = 0.0 if st.grid is None else 1.0
+    if st.grid is not None:
+        lp.edges, lp.M = (np.ascontiguousarray(a, dtype=float) for a in st.grid)
+    return dict(opts, regrid=None)
+
+
+_EMPTY = np.zeros(0)
+_NO_SIZES = np.zeros(0, dtype=np.int64)
+
+
+def _coll_of(f):
+    """The collocation terms (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r) of a filtered dict."""
+    return (f["pV_l"], f["pV_r"], f["qV_l"], f["qV_r"], f["qR_l"], f["qR_r"])
 
 
 def _take_segments(st, seg):
@@ -399,13 +387,6 @@ def _node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr, opts, t
     return g, node_move(seg, g)
 
 
-def _near(dt_co, d_lam, d_coll, coll_scale, x, terms, opts, f):
-    """Outer loop stationary to the tolerances x f (homotopy ramp complete)."""
-    return (abs(dt_co) <= f * opts["tol_time"] and abs(d_lam) <= f * opts["tol_lambda_m"]
-            and d_coll <= f * opts["tol_coll"] * coll_scale
-            and (terms is None or x >= terms.x_max))
-
-
 def _refresh_lagged(st, terms, seg, tr, lam, x):
     """Inner-loop-only updates: the lagged data for the *next* update (one step of Eq. 42
     with gain x along the trajectory just solved; this solve itself used the old terms), so
@@ -423,150 +404,3 @@ def _refresh_lagged(st, terms, seg, tr, lam, x):
     st.filt = unpack(yo + x * (go - yo), raw)
     if seg.k_co is not None:
         st.lam_m_co = float(st.lam_m_co + x * (lam[seg.k_co] - st.lam_m_co))
-
-
-def _weights(n2: int, raw: dict | None, packed=None, monitor=None) -> np.ndarray:
-    """Least-squares weights of the Anderson step: t_co in units of 0.01 (about 8 s),
-    lambda_m in units of 1, each collocation quantity in units of its largest magnitude
-    (``packed``: ``raw`` packed, atmospheric.pack), the node monitor M (``monitor``,
-    monitor tracking) in units of its largest value / ANDERSON_MONITOR_WEIGHT."""
-    from .atmospheric import KEYS
-    w = [_W_TIMES[2][:n2]]
-    if raw is not None:
-        w.append(_block_weights(packed, np.array([raw[k].size for k in KEYS], dtype=np.int64)))
-    if monitor is not None and np.size(monitor):
-        w.append(np.full(np.size(monitor), ANDERSON_MONITOR_WEIGHT
-                         / (float(np.max(np.abs(monitor))) + 1e-300)))
-    return np.concatenate(w)
-
-
-# the weights of t_co and lambda_m, by their count (0: no cutoff ahead): one object each, so
-# that the Anderson memory keeps its Gram matrix in the x = 0 phase too
-_W_TIMES = {0: np.zeros(0), 2: np.array([100.0, 1.0])}
-
-
-@njit
-def _block_weights(v, sizes):
-    """1 / (max |block| + 1e-12) over each block of v (consecutive, of the given sizes)."""
-    w = np.empty(v.size)
-    j = 0
-    for s in sizes:
-        m = _amax1(v[j:j + s])
-        w[j:j + s] = 1.0 / (m + 1e-12)
-        j += s
-    return w
-
-
-ANDERSON_DEPTH = 10
-# monitor tracking: weight of the node monitor M in the Anderson least squares (relative to
-# the collocation terms). Measured (scripts in the issue-4 report: cold launch + the 17
-# warm 10 s re-solves of a case 1 flight, 12 nodes): monitor not in the Anderson vector
-# (taken as sampled every iterate) 50 / 338 outer iterations; weight 1: 47 / 307;
-# 0.1: 47 / 301; 0.01: 47 / 294; 0.001: 47 / 298.
-ANDERSON_MONITOR_WEIGHT = 0.01
-_EMPTY = np.zeros(0)
-
-
-def _anderson(mem: list, y: np.ndarray, g: np.ndarray, beta: np.ndarray, w: np.ndarray,
-              depth: int | None = None):
-    """Anderson (type II) acceleration of the fixed point y -> g(y) with mixing ``beta``.
-
-    y+ = y + beta f - (dY + beta dF) gamma, gamma = argmin |f - dF gamma|, f = g - y; with
-    an empty memory this is the relaxed step y + beta f (the Eq. 42 filter). ``mem``: a
-    list, empty or kept by the last calls: [iterates, residuals] (rows, oldest first, at
-    most depth + 1; views of its buffers), the weights they were formed with, and the
-    buffers of :func:`_anderson_mem` (the differences of successive rows and the Gram
-    matrix of the weighted residual differences are carried, only their new rows formed;
-    a vector of another size or another depth starts it afresh; a failed step empties
-    the list, as the caller's ``clear()`` does).
-    """
-    depth = ANDERSON_DEPTH if depth is None else depth
-    d = y.size
-    if not mem or mem[2].shape != (depth + 1, d):
-        bufs = (np.empty((depth + 1, d)), np.empty((depth + 1, d)), np.empty((depth, d)),
-                np.empty((depth, d)), np.empty((depth, d)), np.empty((depth, depth)),
-                np.zeros(2, dtype=np.int64))
-        mem[:] = [None, None, bufs[0], w, bufs]
-    same_w = mem[3] is w
-    mem[3] = w
-    Y, F, dY, dF, A, G, state = mem[4]
-    out = _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, same_w, depth)
-    m = state[0]
-    if m == 0:               # a failed step: the memory starts afresh (empty, as cleared)
-        mem.clear()
-        return out
-    mem[0], mem[1] = Y[:m], F[:m]
-    return out
-
-
-@njit
-def _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, same_w, depth):
-    """The Anderson step of :func:`_anderson` on its buffers (updated in place): rows of Y, F
-    (iterates and their residuals f = g - y, oldest first; state[0] of them), of dY, dF
-    (differences of successive rows) and A = w dF, the Gram matrix G of the rows of A
-    (state[1]: its valid size; entries kept while the weights are the same object,
-    ``same_w``, shifted with the rows, so only the new row is formed: the same numbers).
-    Least squares through the Gram matrix, lightly regularised; a failed solve or a
-    non-finite step empties the memory and gives the relaxed step y + beta f."""
-    f = g - y
-    m = state[0]
-    kg = state[1] if same_w else 0
-    s = 0
-    if m + 1 > depth + 1:            # drop the oldest row
-        s = 1
-        for i in range(m - 1):
-            Y[i] = Y[i + 1]
-            F[i] = F[i + 1]
-        for i in range(m - 2):
-            dY[i] = dY[i + 1]
-            dF[i] = dF[i + 1]
-            A[i] = A[i + 1]
-        m -= 1
-    Y[m] = y
-    F[m] = f
-    if m >= 1:
-        dY[m - 1] = y - Y[m - 1]
-        dF[m - 1] = f - F[m - 1]
-        A[m - 1] = dF[m - 1] * w
-    if not same_w:
-        for i in range(m - 1):
-            A[i] = dF[i] * w
-    m += 1
-    state[0] = m
-    k = m - 1
-    if k < 1:
-        state[1] = 0
-        return y + beta * f
-    # the Gram matrix: the entries of the rows kept (shifted), then the new ones
-    kk = kg - s if kg - s == k - 1 else 0
-    if s and kk:
-        for i in range(kk):
-            for j in range(kk):
-                G[i, j] = G[i + 1, j + 1]
-    for i in range(k):
-        for j in range(max(i, kk), k):
-            G[i, j] = np.sum(A[i] * A[j])
-            G[j, i] = G[i, j]
-    state[1] = k
-    Gr = G[:k, :k].copy()
-    tr = 0.0
-    for i in range(k):
-        tr += Gr[i, i]
-    for i in range(k):
-        Gr[i, i] += 1e-14 * max(tr, 1e-300)
-    rhs = np.empty(k)
-    wf = w * f
-    for i in range(k):
-        rhs[i] = np.sum(A[i] * wf)
-    out = y + beta * f
-    try:
-        gam = np.linalg.solve(Gr, rhs)
-    except Exception:
-        state[0] = state[1] = 0
-        return out
-    for i in range(k):
-        out -= (dY[i] + beta * dF[i]) * gam[i]
-    if not np.all(np.isfinite(out)):
-        state[0] = state[1] = 0
-        return y + beta * f
-    return out
