@@ -1,6 +1,8 @@
 """bench.solve_split (the timing split of scripts/bench, figures never asserted): the parts
 are timed around the very functions the solve calls and put back afterwards, also when a
 solve raises; the iteration count is the solve's own."""
+import dataclasses
+
 import pytest
 
 from ascent_guidance import bench
@@ -32,16 +34,25 @@ def test_split_of_a_solve(vacuum_launch):
     assert originals() == before
     ref = solve(vacuum_launch)
     assert sp["outer_iterations"] == ref.outer_iterations
-    # every part the vacuum solve runs was timed: the first iteration of each phase in
-    # Python (its interval split not set yet: the segments and the inner Newton apart, the
-    # fused terms of inverse-square gravity, the compiled outer update), then the compiled
-    # loop; the separate nodal models only where a wind model or J2 needs them, the
-    # segments and the inner Newton together only in those models' iterations
-    for k in ("compiled_loop", "inner_newton", "collocation_terms", "fused_terms",
-              "segments", "mass_costate", "outer_update"):
+    # every iteration of the vacuum solve (inverse-square gravity: the fused terms) runs in
+    # the compiled loop; the parts of the Python iteration are not called
+    assert sp["compiled_loop"] > 0.0
+    for k in ("inner_newton", "segments_and_newton", "collocation_terms", "nodal_models",
+              "fused_terms", "segments", "mass_costate", "outer_update"):
+        assert sp[k] == 0.0, k
+
+
+def test_split_of_a_solve_with_python_iterations(vacuum_launch):
+    # a wind model: the main phase iterates in Python (the first iteration's segments and
+    # inner Newton apart, then together), the x = 0 pre-phase compiled
+    wind = dataclasses.replace(vacuum_launch, environment=Environment(
+        atmosphere=True, gravity="inverse-square", wind="ksc"))
+    sp = bench.solve_split([(wind, None)])
+    assert sp["outer_iterations"] == solve(wind).outer_iterations
+    for k in ("compiled_loop", "segments_and_newton", "collocation_terms", "nodal_models",
+              "mass_costate", "outer_update", "node_placement"):
         assert sp[k] > 0.0, k
-    assert sp["nodal_models"] == 0.0 and sp["segments_and_newton"] == 0.0
-    assert sp["fused_terms"] <= sp["collocation_terms"]
+    assert sp["fused_terms"] == 0.0
 
 
 def test_wrappers_are_put_back_when_a_solve_raises():

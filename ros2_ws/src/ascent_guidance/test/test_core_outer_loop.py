@@ -121,6 +121,6 @@ def test_models_with_python_steps_do_not_run_compiled(monkeypatch):
     env = Environment(atmosphere=True, gravity="inverse-square", wind="ksc")
     calls = []
     real = outer_loop.run
-    monkeypatch.setattr(outer_loop, "run", lambda *a, **k: calls.append(a[5]) or real(*a, **k))
+    monkeypatch.setattr(outer_loop, "run", lambda *a, **k: calls.append(a[6]) or real(*a, **k))
     r = solve(_problem(env))
     assert r.success and calls == [None]

@@ -39,6 +39,8 @@ The homotopy of Eq. 42 filters every collocation quantity with the same gain x.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from vehicle_sim import gravity as vs_gravity
@@ -759,16 +761,17 @@ def unpack_layout(like) -> list:
     return out
 
 
-def packed_layout(n: int, size: int) -> list:
+@functools.lru_cache(maxsize=64)
+def packed_layout(n: int, size: int) -> tuple:
     """:func:`unpack_layout` of the packed terms of ``n`` intervals in ``size`` entries (the
-    limit arc's A_bar takes what the others leave)."""
+    limit arc's A_bar takes what the others leave; kept per layout)."""
     shapes = [(n, 3)] * 6 + [(n,), (n,), (size - 20 * n - 3,), (1,), (1,), (1,)]
     out, i = [], 0
     for k, shape in zip(KEYS, shapes):
         j = i + int(np.prod(shape))
         out.append((k, i, j, None if len(shape) == 1 else shape))
         i = j
-    return out
+    return tuple(out)
 
 
 def apply_filtered(st, f):

@@ -21,9 +21,9 @@ the mean of M over the phase.
          equal intervals (its mass law, Eq. 40, solves for one interval length). The
          counts per phase stay in proportion to the phase durations (segments.py).
   when   a cold solve samples M once, when its outer loop is stationary to
-         outer.REGRID_LOOSENESS x its tolerances (homotopy ramp complete, t_co within
+         outer_step.REGRID_LOOSENESS x its tolerances (homotopy ramp complete, t_co within
          ~10 s, the collocation terms within ~10 %), then converges on the new nodes; from
-         outer.TRACK_LOOSENESS on M is re-sampled along every iterate until the nodes it
+         outer_step.TRACK_LOOSENESS on M is re-sampled along every iterate until the nodes it
          places are stationary (outer._node_shift), so the converged nodes are those of the
          converged solution; M travels with the solution into warm starts, which track it
          the same way (a warm and a cold solve from one state agree to ~1e-9). The figures

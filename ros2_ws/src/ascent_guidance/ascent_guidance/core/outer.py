@@ -39,6 +39,11 @@ Convergence aids (measured, see the tests and scripts/bench):
 * A failed inner Newton (iteration cap, step-size regulation, non-finite residual) ends
   the loop at once with ``newton_failed`` and a message "Newton: ..." (an outer update
   from a trajectory that misses the terminal conditions only wanders off).
+
+The update after each inner solve (Eqs. 41-42, the gain, the tests of stationarity, the
+Anderson step; the constants named above) is :func:`.outer_step._advance`, and where every
+step of an iteration is compiled the iterations run in :mod:`.outer_loop` (the same
+numbers).
 """
 from __future__ import annotations
 
@@ -185,8 +190,9 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     while k < k_max:
         k += 1
         if _outer_loop.eligible(st, terms, opts):
-            r = _outer_loop.run(nv, t0, m0, rl10_on, on_limit, terms, st, lp, zs0, k, k_max,
-                                n_newton, opts, MODEL, opts.get("regrid") is not None)
+            r = _outer_loop.run(nv, t0, m0, rl10_on, on_limit, n_intervals, terms, st, lp, zs0,
+                                k, k_max, n_newton, opts, MODEL,
+                                opts.get("regrid") is not None)
             k, n_newton = r.k, r.n_newton
             counts = st.counts
             hist.extend((int(h[0]), int(h[1]), float(h[2]), float(h[3]), float(h[4]),

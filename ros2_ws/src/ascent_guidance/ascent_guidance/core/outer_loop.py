@@ -24,7 +24,7 @@ from .inner import _segments_newton
 from .newton import CONVERGED as N_CONVERGED, ROUNDING_FLOOR, _amax1
 from .outer_step import (CONVERGED, D_A, D_F, GO_ON, HAS_GRID, LAM_M, NEWTON_FAILED,
                          OUTER_RES, PPV_F, REGRID, T_CO, _advance, _pymax)
-from .segments import PH_BOTH, PH_LIMIT
+from .segments import PH_BOTH, PH_LIMIT, _interval_counts
 from .terminal import _lambda_m
 
 # ends of the compiled loop besides those of outer_step (GO_ON .. NEWTON_FAILED)
@@ -79,12 +79,15 @@ def _grow(a, n):
 
 
 @njit
-def _loop(k0, k_max, n_newton, counts, nab0, vc, sc, zs0, model, r_fs, one_f, h_rl10,
+def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_fs, one_f, h_rl10,
           with_terms, fc, lam0, sv, fv, edges, M, mem, w, tol, hp, inexact, max_newton,
           accelerate, regrid, monitor, atmos):
     """Iterations k0 .. k_max of :func:`.outer.run_outer` (module docstring); see
     :func:`run` for the arguments and the returned tuple."""
-    T1, T2, c1, c2, a_bar, t0, m0, rl10_on, on_limit = vc[:9]
+    T1, T2, c1, c2, a_bar, t0, m0, rl10_on, on_limit, m_f = vc[:10]
+    if counts.size == 0:        # the split of the phases at the start (segments.interval_counts)
+        counts = _interval_counts(T1, T2, c1, c2, a_bar, t0, m0, rl10_on, on_limit, sv[T_CO],
+                                  sv[D_A], m_f, n_intervals)
     n = 0
     for c in counts:
         n += c
@@ -114,7 +117,7 @@ def _loop(k0, k_max, n_newton, counts, nab0, vc, sc, zs0, model, r_fs, one_f, h_
             return (NONFINITE, k, n_newton, have_prev, prev_b, prev_out, prev_fv, prev_lm,
                     prev_lam,
                     b, out, lam0, sv, fv, edges, M, mem, w, hist[:i], rec[:i], rec_t[:i],
-                    rec_zc[:i], status, bad, why, why_k, tol_k)
+                    rec_zc[:i], status, bad, why, why_k, tol_k, counts)
         lam0 = x_new
         fv_used, lm_used = fv, sv[LAM_M]
         phases = b[1]
@@ -148,7 +151,7 @@ def _loop(k0, k_max, n_newton, counts, nab0, vc, sc, zs0, model, r_fs, one_f, h_
                 return (MODEL_ERROR, k, n_newton, True, b, out, fv_used, lm_used, lam, b, out,
                         lam0,
                         sv, fv, edges, M, mem, w, hist[:i], rec[:i], rec_t[:i], rec_zc[:i],
-                        status, bad, why, why_k, tol_k)
+                        status, bad, why, why_k, tol_k, counts)
             gc_f = o[9]
             Pf = P[N - 1]
             go[go.size - 1] = Pf[0] * gc_f[0] + Pf[1] * gc_f[1] + Pf[2] * gc_f[2]
@@ -182,7 +185,7 @@ def _loop(k0, k_max, n_newton, counts, nab0, vc, sc, zs0, model, r_fs, one_f, h_
             e = code if code != GO_ON else NOT_STATIONARY
             return (e, k, n_newton, True, b, out, fv_used, lm_used, lam, b, out, lam0, sv, fv,
                     edges, M, mem, w, hist[:i + 1], rec[:i + 1], rec_t[:i + 1], rec_zc[:i + 1],
-                    status, bad, why, why_k, tol_k)
+                    status, bad, why, why_k, tol_k, counts)
         have_prev = True
         prev_b, prev_out, prev_fv, prev_lm, prev_lam = b, out, fv_used, lm_used, lam
         k += 1
@@ -200,13 +203,16 @@ def _dummy_terms_args(nv):
 
 
 def eligible(st, terms, opts) -> bool:
-    """Whether the compiled loop runs the next iterations: the interval split set, a full
-    outer loop (not inner-loop-only), no collocation terms or the fused ones (the
-    paper's constant terms without a wind model or J2), a limit-arc A_bar that fits."""
-    if st.counts is None or opts.get("inner_only"):
+    """Whether the compiled loop runs the next iterations: a full outer loop (not
+    inner-loop-only), no collocation terms or the fused ones (the paper's constant terms
+    without a wind model or J2), a limit-arc A_bar that fits the interval split (when it
+    is set; else none)."""
+    if opts.get("inner_only"):
         return False
     if terms is not None and not (terms.fused and not (terms.linear or terms.simpson)):
         return False
+    if st.counts is None:
+        return st.A_bar is None
     return st.A_bar is None or np.size(st.A_bar) == st.counts[-1]
 
 
@@ -222,18 +228,18 @@ class Run:
                  "rec_zc", "status", "bad", "why", "why_k", "tol_k", "out")
 
 
-def run(nv, t0, m0, rl10_on, on_limit, terms, st, lp, zs0, k0, k_max, n_newton, opts, model,
-        regrid):
+def run(nv, t0, m0, rl10_on, on_limit, n_intervals, terms, st, lp, zs0, k0, k_max, n_newton,
+        opts, model, regrid):
     """Iterations k0 .. k_max of the outer loop compiled (:func:`_loop`) from the state
     ``st`` and its arrays ``lp`` (:class:`.outer_step.LoopState`, updated); ``regrid``: a
     node re-placement pending. Returns a :class:`Run`."""
-    counts = np.array(st.counts, dtype=np.int64)
+    counts = np.array(st.counts if st.counts is not None else [], dtype=np.int64)
     jf, jrs = (0.0, 1.0) if terms is None or terms.p_rl10 is None else terms.p_rl10.args
     vc = (nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar, float(t0), float(m0), bool(rl10_on),
           bool(on_limit), nv.m_f, float(jf), float(jrs))
     fc = _dummy_terms_args(nv) if terms is None else terms.fused_args()
     nab = 0 if st.A_bar is None else int(np.size(st.A_bar))
-    out = _loop(int(k0), int(k_max), int(n_newton), counts, nab, vc, (ALPHA_FLOOR, EXPONENT),
+    out = _loop(int(k0), int(k_max), int(n_newton), counts, int(n_intervals), nab, vc, (ALPHA_FLOOR, EXPONENT),
                 zs0, model, float(nv.r_fs), np.asarray(nv.plane_normal, dtype=float),
                 float(nv.h_rl10), terms is not None, fc, np.array(st.lam0, dtype=float), lp.sv,
                 lp.fv, lp.edges, lp.M, lp.mem, lp.w, _tolerances(opts), _homotopy(terms),
@@ -241,8 +247,10 @@ def run(nv, t0, m0, rl10_on, on_limit, terms, st, lp, zs0, k0, k_max, n_newton, 
                 bool(opts["accelerate"]), bool(regrid), opts.get("monitor") is not None,
                 terms is not None and terms.atmosphere)
     (end, k, n_new, have_last, lb, lo, lfv, llm, llam, _b, o, lam0, _sv, lp.fv, lp.edges,
-     lp.M, lp.mem, lp.w, hist, rec, rec_t, rec_zc, status, bad, why, why_k, tol_k) = out
+     lp.M, lp.mem, lp.w, hist, rec, rec_t, rec_zc, status, bad, why, why_k, tol_k,
+     counts) = out
     st.lam0 = lam0
+    st.counts = counts.tolist()
     r = Run()
     r.end, r.k, r.n_newton = int(end), int(k), int(n_new)
     r.last = (lb, lo, lfv, float(llm)) if have_last else None

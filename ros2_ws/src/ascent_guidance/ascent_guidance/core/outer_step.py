@@ -15,7 +15,7 @@ The loop state is held in arrays (all nondimensional):
   monitor (``edges``, ``M``);
 * ``fv``: the filtered collocation data of Eq. 42 packed as atmospheric.pack packs them
   (no entries: none yet);
-* ``mem``: the Anderson buffers of :func:`.outer._anderson_mem` (iterates, residuals, their
+* ``mem``: the Anderson buffers of :func:`_anderson_mem` (iterates, residuals, their
   differences, weighted differences, Gram matrix, [rows, Gram size]) and ``w`` the
   least-squares weights they were formed with.
 """
@@ -60,7 +60,7 @@ class LoopState:
     from an :class:`.outer.OuterState` (:meth:`of`) and written back into it
     (:meth:`store`)."""
 
-    __slots__ = ("sv", "fv", "edges", "M", "mem", "w", "layout")
+    __slots__ = ("sv", "fv", "edges", "M", "mem", "w")
 
     @classmethod
     def of(cls, st, terms, pack):
@@ -76,7 +76,6 @@ class LoopState:
                           tuple(np.ascontiguousarray(a, dtype=float) for a in st.grid))
         lp.mem = new_memory()
         lp.w = np.zeros(0)
-        lp.layout = (None, None)
         return lp
 
     def clear_memory(self):
@@ -96,11 +95,7 @@ class LoopState:
         if terms is not None:
             terms.k_start = None if sv[K_START] < 0.0 else int(sv[K_START])
             if self.fv.size:
-                n = sum(st.counts)
-                key = (n, self.fv.size)
-                if self.layout[0] != key:
-                    self.layout = (key, packed_layout(n, self.fv.size))
-                st.filt = unpack(self.fv, None, self.layout[1])
+                st.filt = unpack(self.fv, None, packed_layout(sum(st.counts), self.fv.size))
                 apply_filtered(st, st.filt)
 
 
@@ -184,7 +179,7 @@ def _weights(n2, with_terms, packed, sizes, monitor):
 
 @njit
 def _anderson_step(mem, y, g, beta, w, depth):
-    """:func:`.outer._anderson_mem` on the buffers ``mem`` (new ones, empty, for vectors of
+    """:func:`_anderson_mem` on the buffers ``mem`` (new ones, empty, for vectors of
     another size): (the next iterate, the buffers)."""
     Y, F, dY, dF, A, G, state = mem
     d = y.size
@@ -309,11 +304,14 @@ def _advance(k, kco, Rc, Vc, lam_co, h_rl10, with_terms, go, sizes, nr_ok, seg_o
 
 @njit
 def _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, same_w, depth):
-    """The Anderson step of :func:`.outer._anderson` on its buffers (updated in place): rows
-    of Y, F (iterates and their residuals f = g - y, oldest first; state[0] of them), of
-    dY, dF (differences of successive rows) and A = w dF, the Gram matrix G of the rows of
-    A (state[1]: its valid size; entries kept while the weights are the same object,
-    ``same_w``, shifted with the rows, so only the new row is formed: the same numbers).
+    """Anderson (type II) acceleration of the fixed point y -> g(y) with mixing ``beta``:
+    y+ = y + beta f - (dY + beta dF) gamma, gamma = argmin |w (f - dF gamma)|, f = g - y;
+    with an empty memory the relaxed step y + beta f (the Eq. 42 filter). On its buffers
+    (updated in place): rows of Y, F (iterates and their residuals, oldest first, at most
+    depth + 1; state[0] of them), of dY, dF (differences of successive rows) and A = w dF,
+    the Gram matrix G of the rows of A (state[1]: its valid size; its entries kept while
+    the weights are the same, ``same_w``, shifted with the rows, so only the new row is
+    formed: the numbers of a Gram matrix formed afresh).
     Least squares through the Gram matrix, lightly regularised; a failed solve or a
     non-finite step empties the memory and gives the relaxed step y + beta f."""
     f = g - y

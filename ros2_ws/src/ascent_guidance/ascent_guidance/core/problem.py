@@ -488,7 +488,8 @@ def solve(problem: GuidanceProblem, warm_start=None, options=None) -> GuidanceRe
                 # place nodes only)
                 counts = interval_counts(nv, t0, m0, rl10_ahead, on_limit, st.t_co, n_int,
                                          D_a=st.D_a)
-            st.counts = None
+            # (a cold solve goes on with this split: what its first iteration allocates)
+            st.counts = counts
             st.homotopy_started = True
             terms.k_start = 0
             o = dict(o, max_outer_iterations=max(1, opt.max_outer_iterations - pre_outer))

@@ -47,26 +47,6 @@ def aero_pv(axial, p_c, pn, n_c, m):
     return -axial * (p_c / pn) + n_c / m
 
 
-def allocate_intervals(n_intervals: int, durations: list[float]) -> list[int]:
-    """Split n_intervals over the phases in proportion to their durations (>= 1 each)."""
-    k = len(durations)
-    total = sum(durations)
-    if total <= 0.0:
-        raw = [n_intervals / k] * k
-    else:
-        raw = [n_intervals * d / total for d in durations]
-    counts = [max(1, int(math.floor(r))) for r in raw]
-    while sum(counts) > n_intervals:
-        j = int(np.argmax(counts))
-        counts[j] -= 1
-    rem = [r - c for r, c in zip(raw, counts)]
-    while sum(counts) < n_intervals:
-        j = int(np.argmax(rem))
-        counts[j] += 1
-        rem[j] = -1e300
-    return counts
-
-
 @dataclass
 class Segments:
     """Nodes, Simpson midpoints, masses and thrust accelerations of one trajectory."""
@@ -129,14 +109,50 @@ def build_segments(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
 def interval_counts(nv, t0: float, m0: float, rl10_on: bool, on_limit: bool,
                     t_co: float | None, n_intervals: int, D_a: float = 0.0) -> list[int]:
     """The interval split :func:`build_segments` allocates (``counts`` None) for these
-    phases, without placing the nodes."""
-    why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m = _bounds(
-        nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar, float(t0), float(m0), bool(rl10_on),
-        bool(on_limit), math.nan if t_co is None else float(t_co), float(D_a))
-    ta, tb = ta[:n_ph], tb[:n_ph]
-    # the limit arc's duration from its start mass m to the final mass
-    tau3 = nv.c1 / nv.a_bar * math.log(max(m, nv.m_f * (1 + 1e-12)) / nv.m_f)
-    return allocate_intervals(n_intervals, [float(x) for x in tb[:-1] - ta[:-1]] + [tau3])
+    phases, without placing the nodes (:func:`_interval_counts`)."""
+    return _interval_counts(nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar, float(t0), float(m0),
+                            bool(rl10_on), bool(on_limit),
+                            math.nan if t_co is None else float(t_co), float(D_a), nv.m_f,
+                            int(n_intervals)).tolist()
+
+
+@njit
+def _interval_counts(T1, T2, c1, c2, a, t0, m0, rl10_on, on_limit, t_co, D_a, m_f,
+                     n_intervals):
+    """:func:`interval_counts` on arrays: the phases of :func:`_bounds`, the limit arc's
+    duration from its start mass to the final mass, :func:`_allocate`."""
+    why, n_ph, phases, ta, tb, ms, t_co, t_a, t, m = _bounds(T1, T2, c1, c2, a, t0, m0,
+                                                             rl10_on, on_limit, t_co, D_a)
+    d = np.empty(n_ph)
+    for i in range(n_ph - 1):
+        d[i] = tb[i] - ta[i]
+    mf = m_f * (1 + 1e-12)
+    d[n_ph - 1] = c1 / a * math.log((mf if mf > m else m) / m_f)
+    return _allocate(n_intervals, d)
+
+
+@njit
+def _allocate(n_intervals, durations):
+    """Split n_intervals over the phases in proportion to their durations (>= 1 each; the
+    largest rounding remainders get the rest)."""
+    k = durations.size
+    total = 0.0
+    for x in durations:
+        total += x
+    raw = np.empty(k)
+    for i in range(k):
+        raw[i] = n_intervals / k if total <= 0.0 else n_intervals * durations[i] / total
+    counts = np.empty(k, dtype=np.int64)
+    for i in range(k):
+        counts[i] = max(1, int(math.floor(raw[i])))
+    while counts.sum() > n_intervals:
+        counts[np.argmax(counts)] -= 1
+    rem = raw - counts
+    while counts.sum() < n_intervals:
+        j = np.argmax(rem)
+        counts[j] += 1
+        rem[j] = -1e300
+    return counts
 
 
 def _limit_data(counts, A_bar):
