@@ -15,15 +15,14 @@ Prints one JSON object (and writes it to FILE with --out):
                         ``compiled_loop``, the iterations that run as one compiled call
                         (core.outer_loop: segments, inner Newton, mass costate, the fused
                         collocation terms and the outer update, all inside, not split);
-                        the parts of the iterations run in Python (the first of a phase,
-                        whose interval split is not set yet, and every iteration of a wind
-                        model, J2, linear / Simpson terms): the inner Newton, one compiled
-                        call with its propagations and Jacobians, or the segments and the
-                        inner Newton in one call; the collocation terms with the nodal
-                        models, node placement, the outer update, ... (splits before the
-                        compiled loop are not comparable part by part; timers around the
-                        parts add about 1 us per call), outer iterations per re-solve and
-                        ms_per_outer_iteration
+                        the parts of the iterations run in Python (those of a wind model,
+                        J2, linear / Simpson terms, inner-loop-only updates): the inner
+                        Newton, one compiled call with its propagations and Jacobians, or
+                        the segments and the inner Newton in one call; the collocation
+                        terms with the nodal models, node placement, the outer update, ...
+                        (splits before the compiled loop are not comparable part by part;
+                        timers around the parts add about 1 us per call), outer iterations
+                        per re-solve and ms_per_outer_iteration
   hg_cold_split_ms      the same for the cold launch solve
   nodes_scaling         {nodes: cold launch solve ms} for 10, 20, 33, 66, 100 nodes
   nodes_scaling_newton_step_us  {nodes: one residual + analytic Jacobian, microseconds}

@@ -43,8 +43,8 @@ def test_split_of_a_solve(vacuum_launch):
 
 
 def test_split_of_a_solve_with_python_iterations(vacuum_launch):
-    # a wind model: the main phase iterates in Python (the first iteration's segments and
-    # inner Newton apart, then together), the x = 0 pre-phase compiled
+    # a wind model: the main phase iterates in Python (the segments and the inner Newton in
+    # one call), the x = 0 pre-phase compiled
     wind = dataclasses.replace(vacuum_launch, environment=Environment(
         atmosphere=True, gravity="inverse-square", wind="ksc"))
     sp = bench.solve_split([(wind, None)])

@@ -60,6 +60,7 @@ from .slopes import KINK_BLEND_M, _KINKS, continuous_slopes  # noqa: F401 (re-ex
 from .slopes import MODEL, RL10Exit, _blend_many
 from .equidistribution import ALPHA_FLOOR, EXPONENT
 from .segments import PH_LIMIT, _node_move, aero_pv, phase_drag
+from .terminal import _dot
 from .vacuum import coll_arrays
 
 
@@ -484,14 +485,11 @@ class CollocationTerms:
 
     def fused_args(self) -> tuple:
         """The arguments of :func:`_fused_terms` after the collocation terms and before the
-        phases: the vehicle's exit-pressure areas and c1, the monitor's substeps, the
-        gravity model (0 none, 1 inverse square), the atmosphere switch, the scales and the
-        compiled models' data."""
+        phases (:func:`fused_args`) for these models."""
         sc, nv = self.sc, self.nv
-        grav = 1 if self.gravity == "inverse-square" else 0
-        aero = self.aero.tables() if self.atmosphere else _NO_AERO
-        return (nv.Ae1, nv.Ae2, nv.c1, SUBSTEPS, grav, self.atmosphere, sc.r, sc.v, sc.W, sc.g,
-                sc.r ** 2, *self._model, *MODEL, *aero)
+        return fused_args(nv, 1 if self.gravity == "inverse-square" else 0, self.atmosphere,
+                          (sc.r, sc.v, sc.W, sc.g), self._model,
+                          self.aero.tables() if self.atmosphere else _NO_AERO)
 
     def _fused_raw(self, seg, traj, lam_nodes, coll, prefetch_monitor):
         """:meth:`raw_terms` of the paper's constant terms (no wind model, no J2) in one
@@ -516,7 +514,7 @@ class CollocationTerms:
             self._monitor_pts = (seg, traj, coll, (pts[:, 0].copy(), pts[:, 1:4].copy(),
                                                    pts[:, 4:7].copy(), pts[:, 7:].copy()))
         _raise_status(status, bad)
-        PpV_f = traj.P[-1] @ gc_f
+        PpV_f = _dot(traj.P[-1], gc_f)
         go[-1] = PpV_f
         raw = {"pV_l": a_p, "pV_r": a_p, "qV_l": a_v, "qV_r": a_v, "qR_l": a_r, "qR_r": a_r,
                "D_l": D_l, "D_r": D_r, "A_bar": A_bar, "D_a": D_a, "D_f": D_f,
@@ -526,25 +524,6 @@ class CollocationTerms:
             mon = (edges, M) if mon_ok else None
             self._kept = (seg, traj, coll, (mon,), shift)
         return raw
-
-    # --- homotopy gain of Eq. 42 ---------------------------------------------------------
-    def gain(self, st, k, dt_co):
-        """x held at 0 until t_co has (nearly) converged for the vacuum problem, then ramped
-        linearly over ``ramp`` outer iterations up to ``x_max`` (warm starts: ``x_warm`` at
-        once, SolveOptions.warm_x_max).
-        The filter's fixed point p_hat = p_bar does not depend on x: x only sets the
-        relaxation of the outer iteration (x = 1 is unstable for this vehicle, see
-        :func:`ascent_guidance.core.outer.run_outer`)."""
-        if not st.homotopy_started:
-            if abs(dt_co) <= self.hold_tol or k >= self.hold_max:
-                st.homotopy_started = True
-                self.k_start = k
-        if st.homotopy_started:
-            if self.k_start is None:       # warm start: no ramp
-                st.x_h = self.x_warm
-            else:
-                st.x_h = min(self.x_max, (k - self.k_start + 1) / self.ramp)
-        return st.x_h
 
 
 def phase_terms(nv, na: NodalAtmos, idx, kind, m, P, lam_nodes):
@@ -761,6 +740,22 @@ def unpack_layout(like) -> list:
     return out
 
 
+def fused_args(nv, grav, atmosphere, scales, model, aero) -> tuple:
+    """The arguments of :func:`_fused_terms` after the collocation terms and before the
+    phases: the vehicle's exit-pressure areas and c1, the monitor's substeps, the gravity
+    model (0 none, 1 inverse square), the atmosphere switch, the scales (r, v, W, g; and
+    r^2), the compiled models' data (mu, omega_e vector, r_e, S; the US76 model; the aero
+    tables)."""
+    r, v, W, g = scales
+    return (float(nv.Ae1), float(nv.Ae2), float(nv.c1), SUBSTEPS, int(grav), bool(atmosphere),
+            float(r), float(v), float(W), float(g), float(r) ** 2, *model, *MODEL, *aero)
+
+
+def coll_of(f) -> tuple:
+    """The collocation terms (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r) of a filtered dict."""
+    return (f["pV_l"], f["pV_r"], f["qV_l"], f["qV_r"], f["qR_l"], f["qR_r"])
+
+
 @functools.lru_cache(maxsize=64)
 def packed_layout(n: int, size: int) -> tuple:
     """:func:`unpack_layout` of the packed terms of ``n`` intervals in ``size`` entries (the
@@ -776,7 +771,7 @@ def packed_layout(n: int, size: int) -> tuple:
 
 def apply_filtered(st, f):
     """Copy the filtered collocation dictionary into the outer-loop state fields."""
-    st.coll = (f["pV_l"], f["pV_r"], f["qV_l"], f["qV_r"], f["qR_l"], f["qR_r"])
+    st.coll = coll_of(f)
     st.D_lr = (f["D_l"], f["D_r"])
     st.A_bar = f["A_bar"] if f["A_bar"].size else None
     st.D_a = float(f["D_a"][0])

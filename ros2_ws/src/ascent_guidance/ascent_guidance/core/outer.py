@@ -107,11 +107,16 @@ def _iterate(phase, x, seg, tr, nr, res_max):
     """One outer iterate for ``GuidanceResult.outer_history`` (nondimensional; references
     to arrays the iteration created anyway, so recording costs no copies; ``res_max``:
     max |Psi| of ``nr``)."""
+    return _record(phase, x, seg.t_co, seg.t_a, seg.t_f, nr.iterations, res_max, seg.t, tr.P)
+
+
+def _record(phase, x, t_co, t_a, t_f, newton_iterations, res_max, t, P):
+    """The entry of :func:`_iterate` (t_co, t_a None or NaN: absent)."""
     return {"phase": phase, "x": float(x),
-            "t_co": None if seg.t_co is None else float(seg.t_co),
-            "t_a": None if seg.t_a is None else float(seg.t_a), "t_f": float(seg.t_f),
-            "newton_iterations": int(nr.iterations), "residual_norm": res_max,
-            "t": seg.t, "P": tr.P}
+            "t_co": None if t_co is None or math.isnan(t_co) else float(t_co),
+            "t_a": None if t_a is None or math.isnan(t_a) else float(t_a), "t_f": float(t_f),
+            "newton_iterations": int(newton_iterations), "residual_norm": float(res_max),
+            "t": t, "P": P}
 
 
 def inner_solve(nv, seg, R0, V0, st: OuterState, jump, max_iter, tol, zs0=None):
@@ -168,7 +173,8 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     (:func:`.outer_step._advance`). Where every step is compiled (:func:`.outer_loop.eligible`)
     the iterations run in one compiled call (:func:`.outer_loop.run`), else here.
     """
-    from .atmospheric import KEYS, _raise_status, apply_filtered, pack, packed_layout, unpack
+    from .atmospheric import (KEYS, _raise_status, apply_filtered, coll_of, pack,
+                              packed_layout, unpack)
     n_newton = 0
     newton_failed = False
     hist: list = []
@@ -197,19 +203,16 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             counts = st.counts
             hist.extend((int(h[0]), int(h[1]), float(h[2]), float(h[3]), float(h[4]),
                          float(h[5]), float(h[6])) for h in r.hist)
-            its.extend({"phase": phase, "x": float(c[5]),
-                        "t_co": None if math.isnan(c[0]) else float(c[0]),
-                        "t_a": None if math.isnan(c[1]) else float(c[1]), "t_f": float(c[2]),
-                        "newton_iterations": int(c[3]), "residual_norm": float(c[4]),
-                        "t": r.rec_t[i], "P": r.rec_zc[i].real} for i, c in enumerate(r.rec))
+            its.extend(_record(phase, c[5], c[0], c[1], c[2], c[3], c[4], r.rec_t[i],
+                               r.rec_zc[i].real) for i, c in enumerate(r.rec))
             if r.last is not None:
                 b, o, fv_used, lam_m_used = r.last
                 seg = _segments(b[0], b[1], list(counts), None, b[2], b[3], on_limit, *b[4:])
                 tr = Trajectory.from_sweep(*o[2], -1 if seg.k_co is None else seg.k_co)
                 jump = (None if seg.k_co is None else
                         Jump(nv, seg.m[seg.k_co], lam_m_used, p_rl10))
-                coll = (_coll_of(unpack(fv_used, None, packed_layout(seg.tau.size,
-                                                                     fv_used.size)))
+                coll = (coll_of(unpack(fv_used, None, packed_layout(seg.tau.size,
+                                                                    fv_used.size)))
                         if fv_used.size else None)
                 last = (seg, tr, jump, o[1], coll)
                 st.lam_m_nodes = r.lam
@@ -261,6 +264,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                 msg = f"outer iteration {k}: model evaluation failed ({exc})"
                 break
         lp.sv[T_CO] = math.nan if st.t_co is None else st.t_co
+        lp.cutoff = st.t_co is not None
         n_newton += nr.iterations
         res_max = _amax1(nr.residual)
         if nr.aux is None or not math.isfinite(res_max):
@@ -299,6 +303,9 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                 break
             go = np.ascontiguousarray(terms.packed(raw), dtype=float)     # (= pack(raw))
             sizes = np.array([raw[kk].size for kk in KEYS], dtype=np.int64)
+        # (sampled whenever the inner Newton converged; _advance takes it only once the loop
+        # is stationary to TRACK_LOOSENESS x its tolerances, which after the ramp it almost
+        # always is)
         g_new, shift = (_node_shift(nv, t0, m0, rl10_on, on_limit, n_intervals, st, seg, tr,
                                     opts, terms) if nr.ok else (None, 0.0))
         ne, nM = ((np.ascontiguousarray(g_new[0], dtype=float),
@@ -357,11 +364,6 @@ def _regrid(st, lp, opts, seg, tr, coll) -> dict:
 
 _EMPTY = np.zeros(0)
 _NO_SIZES = np.zeros(0, dtype=np.int64)
-
-
-def _coll_of(f):
-    """The collocation terms (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r) of a filtered dict."""
-    return (f["pV_l"], f["pV_r"], f["qV_l"], f["qV_r"], f["qR_l"], f["qR_r"])
 
 
 def _take_segments(st, seg):

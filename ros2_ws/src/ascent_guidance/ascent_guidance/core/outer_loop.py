@@ -1,7 +1,8 @@
 """The outer loop of Fig. 3 in one compiled call, for the models whose every step is
 compiled: the pure vacuum x = 0 phase (no collocation terms) and the paper's constant
-collocation terms without a wind model or J2 (:func:`.atmospheric._fused_terms`), once the
-interval split is set. Each iteration is the one of :func:`.outer.run_outer`, made of the
+collocation terms without a wind model or J2 (:func:`.atmospheric._fused_terms`); the
+interval split is allocated in it when not set (:func:`.segments._interval_counts`). Each
+iteration is the one of :func:`.outer.run_outer`, made of the
 same compiled functions: the segments and the inner Newton
 (:func:`.inner._segments_newton`), lambda_m from H(t_f) = 0 (:func:`.terminal._lambda_m`),
 the collocation terms with the node monitor (:func:`.atmospheric._fused_terms`) and the
@@ -18,14 +19,13 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
-from .atmospheric import _fused_terms
+from .atmospheric import _NO_AERO, _fused_terms, fused_args
 from .equidistribution import ALPHA_FLOOR, EXPONENT
 from .inner import _segments_newton
 from .newton import CONVERGED as N_CONVERGED, ROUNDING_FLOOR, _amax1
-from .outer_step import (CONVERGED, D_A, D_F, GO_ON, HAS_GRID, LAM_M, NEWTON_FAILED,
-                         OUTER_RES, PPV_F, REGRID, T_CO, _advance, _pymax)
-from .segments import PH_BOTH, PH_LIMIT, _interval_counts
-from .terminal import _lambda_m
+from .outer_step import D_A, D_F, GO_ON, HAS_GRID, LAM_M, OUTER_RES, PPV_F, T_CO, _advance, _pymax
+from .segments import PH_BOTH, _interval_counts
+from .terminal import _dot, _lambda_m
 
 # ends of the compiled loop besides those of outer_step (GO_ON .. NEWTON_FAILED)
 NOT_STATIONARY, NONFINITE, MODEL_ERROR = 4, 5, 6
@@ -60,8 +60,8 @@ def _front(k, sv, fv, edges, M, lam0, counts, n, nab, vc, sc, zs0, model, r_fs, 
     else:
         Ab = np.zeros(counts[-1])
     b, out = _segments_newton(T1, T2, c1, c2, a_bar, t0, m0, rl10_on, on_limit, sv[T_CO],
-                            sv[D_A], counts, m_f, Ab, sv[HAS_GRID] != 0.0, edges, M, floor,
-                            exponent, sv[LAM_M], jf, jrs, c[0], c[1], c[2], c[3], c[4], c[5],
+                              sv[D_A], counts, m_f, Ab, sv[HAS_GRID] != 0.0, edges, M, floor,
+                              exponent, sv[LAM_M], jf, jrs, c[0], c[1], c[2], c[3], c[4], c[5],
                               with_coll, zs0, model, r_fs, one_f, lam0, max_newton, tol_k,
                               0.5, 25)
     return b, out, tol_k
@@ -79,9 +79,9 @@ def _grow(a, n):
 
 
 @njit
-def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_fs, one_f, h_rl10,
-          with_terms, fc, lam0, sv, fv, edges, M, mem, w, tol, hp, inexact, max_newton,
-          accelerate, regrid, monitor, atmos):
+def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_fs, one_f,
+          h_rl10, with_terms, fc, lam0, sv, cutoff, fv, edges, M, mem, w, tol, hp, inexact,
+          max_newton, accelerate, regrid, monitor, atmos):
     """Iterations k0 .. k_max of :func:`.outer.run_outer` (module docstring); see
     :func:`run` for the arguments and the returned tuple."""
     T1, T2, c1, c2, a_bar, t0, m0, rl10_on, on_limit, m_f = vc[:10]
@@ -101,29 +101,28 @@ def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_
     rec_zc = np.zeros((rows, N, 3), dtype=np.complex128)
     sizes = np.zeros(12, dtype=np.int64)
     k = k0
+    cut = cutoff
     b, out, tol_k = _front(k, sv, fv, edges, M, lam0, counts, n, nab, vc, sc, zs0, model,
                            r_fs, one_f, max_newton, tol[0], inexact)
-    fv_used, lm_used = fv, sv[LAM_M]
-    lam = np.zeros(N)
-    have_prev = False
-    prev_b, prev_out, prev_fv, prev_lm, prev_lam = b, out, fv, lm_used, lam
+    # the last iteration with an inner solution (none yet in this run)
+    have_last = False
+    last_b, last_out, last_fv, last_lm, last_lam = b, out, fv, sv[LAM_M], np.zeros(N)
     status, bad, why, why_k = 0, 0.0, 0, 0
+    i = 0
     while True:
         i = k - k0
         x_new, F, aux, its, nstat = out[0], out[1], out[2], out[3], out[4]
         n_newton += its
-        res_max = _amax1(F)
-        if not math.isfinite(res_max):
-            return (NONFINITE, k, n_newton, have_prev, prev_b, prev_out, prev_fv, prev_lm,
-                    prev_lam,
-                    b, out, lam0, sv, fv, edges, M, mem, w, hist[:i], rec[:i], rec_t[:i],
-                    rec_zc[:i], status, bad, why, why_k, tol_k, counts)
-        lam0 = x_new
-        fv_used, lm_used = fv, sv[LAM_M]
         phases = b[1]
         both = phases[0] == PH_BOTH
-        if not math.isnan(sv[T_CO]):         # (the segments' t_co: clamped, or none)
+        if cut:          # the segments' t_co (clamped into its range; none: no cutoff)
             sv[T_CO] = b[2] if both else math.nan
+            cut = both
+        res_max = _amax1(F)
+        if not math.isfinite(res_max):
+            end = NONFINITE
+            break
+        lam0 = x_new
         w3 = b[4] if b[4] != 0 else b[0]
         seg_ok = w3 == 0
         if not seg_ok:
@@ -135,6 +134,8 @@ def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_
         c, with_coll, Dl, Dr = _coll_views(fv, n)
         lam = _lambda_m(a_bar, c1, T1, T2, kind, tau, mn, mmid, R[N - 1], V[N - 1], P,
                         W[N - 1], zm.real, Dl, Dr, sv[D_F], sv[PPV_F])
+        have_last = True
+        last_b, last_out, last_fv, last_lm, last_lam = b, out, fv, sv[LAM_M], lam
         kco = counts[0] if both else -1
         go = np.zeros(0)
         has_new, shift = False, 0.0
@@ -148,13 +149,9 @@ def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_
             go, Ab_raw, n_mon, mon_ok, status, bad = o[0], o[6], o[10], o[14], o[16], o[17]
             if status != 0 and status != 4:
                 # the error of the nodal models (atmospheric._raise_status), by the caller
-                return (MODEL_ERROR, k, n_newton, True, b, out, fv_used, lm_used, lam, b, out,
-                        lam0,
-                        sv, fv, edges, M, mem, w, hist[:i], rec[:i], rec_t[:i], rec_zc[:i],
-                        status, bad, why, why_k, tol_k, counts)
-            gc_f = o[9]
-            Pf = P[N - 1]
-            go[go.size - 1] = Pf[0] * gc_f[0] + Pf[1] * gc_f[1] + Pf[2] * gc_f[2]
+                end = MODEL_ERROR
+                break
+            go[go.size - 1] = _dot(P[N - 1], o[9])          # P.p_V at t_f (P.g_c(t_f))
             nab = Ab_raw.size
             if n_mon and status == 0 and mon_ok:
                 has_new, new_edges, new_M, shift = True, o[12], o[13], o[15]
@@ -162,17 +159,13 @@ def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_
                 sizes[j] = 3 * n
             sizes[6], sizes[7], sizes[8] = n, n, nab
             sizes[9] = sizes[10] = sizes[11] = 1
-        # the history of iteration k
-        hist = _grow(hist, i + 1)
-        rec = _grow(rec, i + 1)
-        rec_t = _grow(rec_t, i + 1)
-        rec_zc = _grow(rec_zc, i + 1)
-        Rc = R[kco] if kco >= 0 else R[0]
-        Vc = V[kco] if kco >= 0 else V[0]
         code, row, fv, edges, M, mem, w = _advance(
-            k, kco, Rc, Vc, lam[kco] if kco >= 0 else 0.0, h_rl10, with_terms, go, sizes,
-            nr_ok, seg_ok, res_max, new_edges, new_M, has_new, shift, regrid, accelerate, sv,
-            fv, edges, M, mem, w, tol, hp)
+            k, kco, R[max(kco, 0)], V[max(kco, 0)], lam[kco] if kco >= 0 else 0.0, h_rl10,
+            with_terms, go, sizes, nr_ok, seg_ok, res_max, new_edges, new_M, has_new, shift,
+            regrid, accelerate, sv, fv, edges, M, mem, w, tol, hp)
+        # the history of iteration k
+        hist, rec, rec_t, rec_zc = (_grow(hist, i + 1), _grow(rec, i + 1),
+                                    _grow(rec_t, i + 1), _grow(rec_zc, i + 1))
         hist[i, 0], hist[i, 1], hist[i, 2] = k, its, res_max
         hist[i, 3:] = row[1:]
         rec[i, 0] = b[2] if both else math.nan
@@ -181,25 +174,23 @@ def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_
         rec[i, 5] = row[4] if with_terms else 0.0
         rec_t[i] = tn
         rec_zc[i] = zc
+        i += 1
         if code != GO_ON or k >= k_max:
-            e = code if code != GO_ON else NOT_STATIONARY
-            return (e, k, n_newton, True, b, out, fv_used, lm_used, lam, b, out, lam0, sv, fv,
-                    edges, M, mem, w, hist[:i + 1], rec[:i + 1], rec_t[:i + 1], rec_zc[:i + 1],
-                    status, bad, why, why_k, tol_k, counts)
-        have_prev = True
-        prev_b, prev_out, prev_fv, prev_lm, prev_lam = b, out, fv_used, lm_used, lam
+            end = code if code != GO_ON else NOT_STATIONARY
+            break
         k += 1
         b, out, tol_k = _front(k, sv, fv, edges, M, lam0, counts, n, nab, vc, sc, zs0, model,
                                r_fs, one_f, max_newton, tol[0], inexact)
+    return (end, k, n_newton, cut, have_last, last_b, last_out, last_fv, last_lm, last_lam,
+            out, lam0, fv, edges, M, mem, w, hist[:i], rec[:i], rec_t[:i], rec_zc[:i],
+            status, bad, why, why_k, tol_k, counts)
 
 
 def _dummy_terms_args(nv):
-    """:meth:`.atmospheric.CollocationTerms.fused_args` of the types of a vacuum problem's,
-    for a loop without collocation terms (never used in it)."""
-    from .atmospheric import _NO_AERO, SUBSTEPS
-    from .slopes import MODEL
-    return (float(nv.Ae1), float(nv.Ae2), float(nv.c1), SUBSTEPS, 0, False, 1.0, 1.0, 1.0,
-            1.0, 1.0, 1.0, np.zeros(3), 1.0, 1.0, *MODEL, *_NO_AERO)
+    """:func:`.atmospheric.fused_args` of the types of a vacuum problem's, for a loop
+    without collocation terms (never used in it)."""
+    return fused_args(nv, 0, False, (1.0, 1.0, 1.0, 1.0), (1.0, np.zeros(3), 1.0, 1.0),
+                      _NO_AERO)
 
 
 def eligible(st, terms, opts) -> bool:
@@ -239,14 +230,15 @@ def run(nv, t0, m0, rl10_on, on_limit, n_intervals, terms, st, lp, zs0, k0, k_ma
           bool(on_limit), nv.m_f, float(jf), float(jrs))
     fc = _dummy_terms_args(nv) if terms is None else terms.fused_args()
     nab = 0 if st.A_bar is None else int(np.size(st.A_bar))
-    out = _loop(int(k0), int(k_max), int(n_newton), counts, int(n_intervals), nab, vc, (ALPHA_FLOOR, EXPONENT),
-                zs0, model, float(nv.r_fs), np.asarray(nv.plane_normal, dtype=float),
-                float(nv.h_rl10), terms is not None, fc, np.array(st.lam0, dtype=float), lp.sv,
-                lp.fv, lp.edges, lp.M, lp.mem, lp.w, _tolerances(opts), _homotopy(terms),
+    out = _loop(int(k0), int(k_max), int(n_newton), counts, int(n_intervals), nab, vc,
+                (ALPHA_FLOOR, EXPONENT), zs0, model, float(nv.r_fs),
+                np.asarray(nv.plane_normal, dtype=float), float(nv.h_rl10), terms is not None,
+                fc, np.array(st.lam0, dtype=float), lp.sv, bool(lp.cutoff), lp.fv, lp.edges,
+                lp.M, lp.mem, lp.w, _tolerances(opts), _homotopy(terms),
                 float(opts.get("inexact", 0.0)), int(opts["max_newton_iterations"]),
                 bool(opts["accelerate"]), bool(regrid), opts.get("monitor") is not None,
                 terms is not None and terms.atmosphere)
-    (end, k, n_new, have_last, lb, lo, lfv, llm, llam, _b, o, lam0, _sv, lp.fv, lp.edges,
+    (end, k, n_new, lp.cutoff, have_last, lb, lo, lfv, llm, llam, o, lam0, lp.fv, lp.edges,
      lp.M, lp.mem, lp.w, hist, rec, rec_t, rec_zc, status, bad, why, why_k, tol_k,
      counts) = out
     st.lam0 = lam0
@@ -272,7 +264,3 @@ def _homotopy(terms) -> np.ndarray:
         return np.zeros(5)
     return np.array([terms.hold_tol, terms.hold_max, terms.ramp, terms.x_max, terms.x_warm],
                     dtype=float)
-
-
-__all__ = ["CONVERGED", "GO_ON", "MODEL_ERROR", "NEWTON_FAILED", "NONFINITE",
-           "NOT_STATIONARY", "REGRID", "PH_LIMIT"]

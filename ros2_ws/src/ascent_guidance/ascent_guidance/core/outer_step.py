@@ -1,6 +1,6 @@
 """The outer update of Fig. 3 compiled: from one outer iterate's inner solution, the Eq. 41
 step on t_co, lambda_m(t_co), the Eq. 42 filter of the collocation terms with the homotopy
-gain x, the stationarity tests and the Anderson step (:mod:`.outer`), on arrays.
+gain x, the stationarity tests and the Anderson acceleration of :mod:`.outer`, on arrays.
 
 :func:`_advance` is the outer loop's update, written once: :func:`.outer.run_outer` calls it
 after each inner solve, and so does the compiled loop of :mod:`.outer_loop`, which runs the
@@ -8,7 +8,7 @@ whole iteration (segments, inner Newton, mass costate, collocation terms, update
 
 The loop state is held in arrays (all nondimensional):
 
-* ``sv`` (float, slots below): t_co (NaN: no cutoff ahead), lambda_m(t_co), the lagged
+* ``sv`` (float, slots below): t_co (NaN: none, no cutoff ahead), lambda_m(t_co), the lagged
   D_a, D_f and P.p_V(t_f), the gain x_h, whether the homotopy has started and at which
   iteration (-1: a warm start, no ramp), the last outer change (for the inexact inner
   solves), the Anderson mode of the last step and whether there is a node-placement
@@ -60,7 +60,7 @@ class LoopState:
     from an :class:`.outer.OuterState` (:meth:`of`) and written back into it
     (:meth:`store`)."""
 
-    __slots__ = ("sv", "fv", "edges", "M", "mem", "w")
+    __slots__ = ("sv", "fv", "edges", "M", "mem", "w", "cutoff")
 
     @classmethod
     def of(cls, st, terms, pack):
@@ -76,6 +76,7 @@ class LoopState:
                           tuple(np.ascontiguousarray(a, dtype=float) for a in st.grid))
         lp.mem = new_memory()
         lp.w = np.zeros(0)
+        lp.cutoff = st.t_co is not None      # (a cutoff ahead: sv[T_CO] is its time)
         return lp
 
     def clear_memory(self):
@@ -87,7 +88,7 @@ class LoopState:
         """Write t_co, lambda_m(t_co), the homotopy, the monitor and the filtered terms
         (``unpack`` of ``fv`` with the layout of atmospheric.packed_layout) into ``st``."""
         sv = self.sv
-        st.t_co = None if math.isnan(sv[T_CO]) else float(sv[T_CO])
+        st.t_co = float(sv[T_CO]) if self.cutoff else None
         st.lam_m_co = float(sv[LAM_M])
         st.x_h = float(sv[X_H])
         st.homotopy_started = bool(sv[STARTED])
@@ -120,9 +121,13 @@ def new_memory(depth: int = ANDERSON_DEPTH):
 
 @njit
 def _gain(sv, k, dt_co, hp):
-    """The homotopy gain x of Eq. 42 (atmospheric.CollocationTerms.gain): held at 0 until
-    |dt_co| <= hold_tol or hold_max iterations, then ramped linearly over ``ramp``
-    iterations up to x_max; x_warm at once in a warm start (K_START < 0)."""
+    """The homotopy gain x of Eq. 42 at outer iteration k: held at 0 until t_co has (nearly)
+    converged for the vacuum problem (|dt_co| <= hold_tol, or hold_max iterations), then
+    ramped linearly over ``ramp`` iterations up to x_max; a warm start (K_START < 0) takes
+    x_warm at once (SolveOptions.warm_x_max). The filter's fixed point p_hat = p_bar does
+    not depend on x: x only sets the relaxation of the outer iteration (x = 1 is unstable
+    for this vehicle, see :mod:`.outer`). ``hp``: (hold_tol, hold_max, ramp, x_max,
+    x_warm) of the collocation terms."""
     if sv[STARTED] == 0.0:
         if abs(dt_co) <= hp[0] or k >= hp[1]:
             sv[STARTED] = 1.0

@@ -138,6 +138,8 @@ def _allocate(n_intervals, durations):
     k = durations.size
     total = 0.0
     for x in durations:
+        if not np.isfinite(x):
+            raise ValueError("interval split: a phase duration is not finite")
         total += x
     raw = np.empty(k)
     for i in range(k):
