@@ -1,8 +1,9 @@
 """outer_step._anderson_step (the outer loop's Anderson step on its buffers): the Gram matrix
-carried between calls (only its new row formed) gives the iterates of a Gram matrix formed
-afresh every call, bit for bit, through the memory's trimming at its depth; and the
-iteration reaches the fixed point of a linear map, which a linear solve gives
-independently."""
+carried between calls (only its new row formed, the differences in a ring) gives the
+iterates of a Gram matrix formed afresh every call, bit for bit, through the memory's
+trimming at its depth, and those of the step written plainly here (rows shifted, the Gram
+matrix and the least squares formed anew with numpy); and the iteration reaches the fixed
+point of a linear map, which a linear solve gives independently."""
 import numpy as np
 import pytest
 
@@ -24,9 +25,8 @@ def test_carried_gram_matrix_gives_the_same_iterates_and_the_fixed_point(depth):
     beta = np.full(d, 0.6)
     w = np.linspace(0.5, 2.0, d)
     mem = new_memory(depth)
-    fresh = (np.empty((depth + 1, d)), np.empty((depth + 1, d)), np.empty((depth, d)),
-             np.empty((depth, d)), np.empty((depth, d)), np.empty((depth, depth)),
-             np.zeros(2, dtype=np.int64))
+    fresh = (np.empty((1, d)), np.empty((1, d)), np.empty((depth, d)), np.empty((depth, d)),
+             np.empty((depth, d)), np.empty((depth, depth)), np.zeros(3, dtype=np.int64))
     y1 = y2 = np.zeros(d)
     for k in range(200):
         y1, mem = _anderson_step(mem, y1, M @ y1 + c, beta, w, depth)       # carried
@@ -35,6 +35,40 @@ def test_carried_gram_matrix_gives_the_same_iterates_and_the_fixed_point(depth):
         assert mem[6][0] <= depth + 1
     y_star = np.linalg.solve(np.eye(d) - M, c)
     assert np.max(np.abs(y1 - y_star)) < 1e-8 * np.max(np.abs(y_star))
+
+
+def _plain(hist, y, g, beta, w, depth):
+    """The Anderson step from the iterates and residuals kept in ``hist`` (oldest first),
+    numpy only: the same least squares through the regularised Gram matrix."""
+    f = g - y
+    hist.append((y.copy(), f.copy()))
+    del hist[:-(depth + 1)]
+    if len(hist) < 2:
+        return y + beta * f
+    dY = np.array([b[0] - a[0] for a, b in zip(hist, hist[1:])])
+    dF = np.array([b[1] - a[1] for a, b in zip(hist, hist[1:])])
+    A = dF * w
+    G = A @ A.T
+    G += 1e-14 * max(np.trace(G), 1e-300) * np.eye(len(G))
+    gam = np.linalg.solve(G, A @ (w * f))
+    return y + beta * f - (dY + beta * dF).T @ gam
+
+
+@pytest.mark.parametrize("depth", [2, 10])
+def test_the_step_is_the_plain_least_squares_step(depth):
+    # both fed the same iterates: the ring and the carried Gram matrix against the step
+    # written plainly (BLAS sums in another order: equal to rounding)
+    M, c = _map(d=30, seed=7)
+    beta = np.full(c.size, 0.4)
+    w = np.linspace(0.5, 2.0, c.size)
+    mem, hist = new_memory(depth), []
+    y = np.zeros(c.size)
+    for k in range(40):
+        g = M @ y + c
+        y_ring, mem = _anderson_step(mem, y, g, beta, w, depth)
+        y_plain = _plain(hist, y, g, beta, w, depth)
+        assert np.allclose(y_ring, y_plain, rtol=1e-8, atol=1e-10 * np.max(np.abs(y_plain))), k
+        y = y_ring
 
 
 def test_a_vector_of_another_size_starts_the_memory_afresh():
@@ -47,7 +81,7 @@ def test_a_vector_of_another_size_starts_the_memory_afresh():
     assert mem[6][0] == 3
     z, mem = _anderson_step(mem, np.zeros(4), np.ones(4), np.ones(4), np.ones(4), 5)
     assert np.array_equal(z, np.ones(4))                       # the relaxed step
-    assert mem[0].shape == (6, 4) and mem[6][0] == 1
+    assert mem[2].shape == (5, 4) and mem[6][0] == 1
 
 
 def test_a_failed_step_empties_the_memory():

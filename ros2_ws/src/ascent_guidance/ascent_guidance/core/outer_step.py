@@ -15,9 +15,9 @@ The loop state is held in arrays (all nondimensional):
   monitor (``edges``, ``M``);
 * ``fv``: the filtered collocation data of Eq. 42 packed as atmospheric.pack packs them
   (no entries: none yet);
-* ``mem``: the Anderson buffers of :func:`_anderson_mem` (iterates, residuals, their
-  differences, weighted differences, Gram matrix, [rows, Gram size]) and ``w`` the
-  least-squares weights they were formed with.
+* ``mem``: the Anderson buffers of :func:`_anderson_mem` (the last iterate and residual,
+  the differences, weighted differences, their Gram matrix, [iterates, Gram size, oldest
+  row]) and ``w`` the least-squares weights they were formed with.
 """
 from __future__ import annotations
 
@@ -114,9 +114,8 @@ def new_state(t_co, lam_m_co, D_a, D_f, PpV_f, x_h, started, k_start, has_grid):
 
 def new_memory(depth: int = ANDERSON_DEPTH):
     """Empty Anderson buffers (``mem`` of the module docstring) for vectors of no entries."""
-    return (np.empty((depth + 1, 0)), np.empty((depth + 1, 0)), np.empty((depth, 0)),
-            np.empty((depth, 0)), np.empty((depth, 0)), np.empty((depth, depth)),
-            np.zeros(2, dtype=np.int64))
+    return (np.empty((1, 0)), np.empty((1, 0)), np.empty((depth, 0)), np.empty((depth, 0)),
+            np.empty((depth, 0)), np.empty((depth, depth)), np.zeros(3, dtype=np.int64))
 
 
 @njit
@@ -188,10 +187,10 @@ def _anderson_step(mem, y, g, beta, w, depth):
     another size): (the next iterate, the buffers)."""
     Y, F, dY, dF, A, G, state = mem
     d = y.size
-    if Y.shape[0] != depth + 1 or Y.shape[1] != d or G.shape[0] != depth:
-        Y, F = np.empty((depth + 1, d)), np.empty((depth + 1, d))
+    if Y.shape[1] != d or dY.shape[0] != depth or G.shape[0] != depth:
+        Y, F = np.empty((1, d)), np.empty((1, d))
         dY, dF, A = np.empty((depth, d)), np.empty((depth, d)), np.empty((depth, d))
-        G, state = np.empty((depth, depth)), np.zeros(2, dtype=np.int64)
+        G, state = np.empty((depth, depth)), np.zeros(3, dtype=np.int64)
     out = _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, True, depth)
     return out, (Y, F, dY, dF, A, G, state)
 
@@ -310,65 +309,83 @@ def _advance(k, kco, Rc, Vc, lam_co, h_rl10, with_terms, go, sizes, nr_ok, seg_o
 @njit
 def _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, same_w, depth):
     """Anderson (type II) acceleration of the fixed point y -> g(y) with mixing ``beta``:
-    y+ = y + beta f - (dY + beta dF) gamma, gamma = argmin |w (f - dF gamma)|, f = g - y;
-    with an empty memory the relaxed step y + beta f (the Eq. 42 filter). On its buffers
-    (updated in place): rows of Y, F (iterates and their residuals, oldest first, at most
-    depth + 1; state[0] of them), of dY, dF (differences of successive rows) and A = w dF,
-    the Gram matrix G of the rows of A (state[1]: its valid size; its entries kept while
-    the weights are the same, ``same_w``, shifted with the rows, so only the new row is
-    formed: the numbers of a Gram matrix formed afresh).
-    Least squares through the Gram matrix, lightly regularised; a failed solve or a
-    non-finite step empties the memory and gives the relaxed step y + beta f."""
+    y+ = y + beta f - (dY + beta dF) gamma, gamma = argmin |w (f - dF gamma)|, f = g - y,
+    over the last ``depth`` differences of successive iterates; with an empty memory the
+    relaxed step y + beta f (the Eq. 42 filter).
+
+    On its buffers (updated in place): Y[0], F[0] the last iterate and its residual; dY, dF
+    and A = w dF the differences, a ring of ``depth`` rows (state[2]: the row of the
+    oldest), G the Gram matrix of the rows of A by ring row; state[0]: the iterates in
+    memory (at most depth + 1), state[1]: the differences whose Gram entries are formed
+    (kept while the weights are the same, ``same_w``: only the new row's entries are
+    formed). The least squares are taken in age order, so the numbers are those of a Gram
+    matrix formed afresh from the rows oldest first. Lightly regularised; a failed solve or
+    a non-finite step empties the memory and gives the relaxed step y + beta f."""
+    d = y.size
     f = g - y
     m = state[0]
     kg = state[1] if same_w else 0
+    h = state[2]
+    nd = m - 1 if m > 0 else 0              # differences in memory
     s = 0
-    if m + 1 > depth + 1:            # drop the oldest row
-        s = 1
-        for i in range(m - 1):
-            Y[i] = Y[i + 1]
-            F[i] = F[i + 1]
-        for i in range(m - 2):
-            dY[i] = dY[i + 1]
-            dF[i] = dF[i + 1]
-            A[i] = A[i + 1]
-        m -= 1
-    Y[m] = y
-    F[m] = f
+    p = 0
     if m >= 1:
-        dY[m - 1] = y - Y[m - 1]
-        dF[m - 1] = f - F[m - 1]
-        A[m - 1] = dF[m - 1] * w
+        if nd == depth:                     # the oldest is dropped, its row reused
+            p = h
+            h = (h + 1) % depth
+            s = 1
+        else:
+            p = (h + nd) % depth
+            nd += 1
+        for e in range(d):
+            dY[p, e] = y[e] - Y[0, e]
+            dF[p, e] = f[e] - F[0, e]
+            A[p, e] = dF[p, e] * w[e]
+    for e in range(d):
+        Y[0, e] = y[e]
+        F[0, e] = f[e]
     if not same_w:
-        for i in range(m - 1):
-            A[i] = dF[i] * w
-    m += 1
-    state[0] = m
-    k = m - 1
+        for i in range(nd):
+            q = (h + i) % depth
+            if m >= 1 and q == p:
+                continue
+            for e in range(d):
+                A[q, e] = dF[q, e] * w[e]
+    state[0] = nd + 1
+    state[2] = h
+    k = nd
     if k < 1:
         state[1] = 0
         return y + beta * f
-    # the Gram matrix: the entries of the rows kept (shifted), then the new ones
-    kk = kg - s if kg - s == k - 1 else 0
-    if s and kk:
-        for i in range(kk):
-            for j in range(kk):
-                G[i, j] = G[i + 1, j + 1]
+    # the Gram matrix: the entries of the rows kept, then those of the new row (or all)
+    fresh = kg - s != k - 1
     for i in range(k):
-        for j in range(max(i, kk), k):
-            G[i, j] = np.sum(A[i] * A[j])
-            G[j, i] = G[i, j]
+        qi = (h + i) % depth
+        for j in range(i, k):
+            qj = (h + j) % depth
+            if fresh or qi == p or qj == p:
+                acc = 0.0
+                for e in range(d):
+                    acc += A[qi, e] * A[qj, e]
+                G[qi, qj] = acc
+                G[qj, qi] = acc
     state[1] = k
-    Gr = G[:k, :k].copy()
+    Gr = np.empty((k, k))
+    for i in range(k):
+        for j in range(k):
+            Gr[i, j] = G[(h + i) % depth, (h + j) % depth]
     tr = 0.0
     for i in range(k):
         tr += Gr[i, i]
     for i in range(k):
         Gr[i, i] += 1e-14 * max(tr, 1e-300)
     rhs = np.empty(k)
-    wf = w * f
     for i in range(k):
-        rhs[i] = np.sum(A[i] * wf)
+        qi = (h + i) % depth
+        acc = 0.0
+        for e in range(d):
+            acc += A[qi, e] * (w[e] * f[e])
+        rhs[i] = acc
     out = y + beta * f
     try:
         gam = np.linalg.solve(Gr, rhs)
@@ -376,7 +393,10 @@ def _anderson_mem(Y, F, dY, dF, A, G, state, y, g, beta, w, same_w, depth):
         state[0] = state[1] = 0
         return out
     for i in range(k):
-        out -= (dY[i] + beta * dF[i]) * gam[i]
+        qi = (h + i) % depth
+        gi = gam[i]
+        for e in range(d):
+            out[e] -= (dY[qi, e] + beta[e] * dF[qi, e]) * gi
     if not np.all(np.isfinite(out)):
         state[0] = state[1] = 0
         return y + beta * f
