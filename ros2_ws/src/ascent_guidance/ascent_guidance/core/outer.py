@@ -113,8 +113,8 @@ def _iterate(phase, x, seg, tr, nr, res_max):
 def _record(phase, x, t_co, t_a, t_f, newton_iterations, res_max, t, P):
     """The entry of :func:`_iterate` (t_co, t_a None or NaN: absent)."""
     return {"phase": phase, "x": float(x),
-            "t_co": None if t_co is None or math.isnan(t_co) else float(t_co),
-            "t_a": None if t_a is None or math.isnan(t_a) else float(t_a), "t_f": float(t_f),
+            "t_co": None if t_co is None or t_co != t_co else float(t_co),
+            "t_a": None if t_a is None or t_a != t_a else float(t_a), "t_f": float(t_f),
             "newton_iterations": int(newton_iterations), "residual_norm": float(res_max),
             "t": t, "P": P}
 
@@ -201,10 +201,10 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                                 opts.get("regrid") is not None)
             k, n_newton = r.k, r.n_newton
             counts = st.counts
-            hist.extend((int(h[0]), int(h[1]), float(h[2]), float(h[3]), float(h[4]),
-                         float(h[5]), float(h[6])) for h in r.hist)
-            its.extend(_record(phase, c[5], c[0], c[1], c[2], c[3], c[4], r.rec_t[i],
-                               r.rec_zc[i].real) for i, c in enumerate(r.rec))
+            hist.extend((int(h[0]), int(h[1]), h[2], h[3], h[4], h[5], h[6])
+                        for h in r.hist.tolist())
+            its.extend(_record(phase, c[5], c[0], c[1], c[2], c[3], c[4], t, zc.real)
+                       for c, t, zc in zip(r.rec.tolist(), r.rec_t, r.rec_zc))
             if r.last is not None:
                 b, o, fv_used, lam_m_used = r.last
                 seg = _segments(b[0], b[1], list(counts), None, b[2], b[3], on_limit, *b[4:])
