@@ -8,11 +8,11 @@ whole iteration (segments, inner Newton, mass costate, collocation terms, update
 
 The loop state is held in arrays (all nondimensional):
 
-* ``sv`` (float, slots below): t_co (NaN: none, no cutoff ahead), lambda_m(t_co), the lagged
-  D_a, D_f and P.p_V(t_f), the gain x_h, whether the homotopy has started and at which
-  iteration (-1: a warm start, no ramp), the last outer change (for the inexact inner
-  solves), the Anderson mode of the last step and whether there is a node-placement
-  monitor (``edges``, ``M``);
+* ``sv`` (float, slots below): t_co (NaN when no cutoff is ahead; whether one is:
+  ``LoopState.cutoff``), lambda_m(t_co), the lagged D_a, D_f and P.p_V(t_f), the gain x_h,
+  whether the homotopy has started and at which iteration (-1: a warm start, no ramp), the
+  last outer change (for the inexact inner solves), the Anderson mode of the last step and
+  whether there is a node-placement monitor (``edges``, ``M``);
 * ``fv``: the filtered collocation data of Eq. 42 packed as atmospheric.pack packs them
   (no entries: none yet);
 * ``mem``: the Anderson buffers of :func:`_anderson_mem` (the last iterate and residual,
@@ -101,7 +101,7 @@ class LoopState:
 
 
 def new_state(t_co, lam_m_co, D_a, D_f, PpV_f, x_h, started, k_start, has_grid):
-    """``sv`` of the module docstring (``t_co``, ``k_start`` None: NaN, -1)."""
+    """``sv`` of the module docstring (``t_co`` None: NaN; ``k_start`` None: -1)."""
     sv = np.zeros(N_SLOTS)
     sv[T_CO] = math.nan if t_co is None else t_co
     sv[LAM_M], sv[D_A], sv[D_F], sv[PPV_F], sv[X_H] = lam_m_co, D_a, D_f, PpV_f, x_h
