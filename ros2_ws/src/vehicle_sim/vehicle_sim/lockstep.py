@@ -130,6 +130,37 @@ def get_ns(stamp) -> int:
     return stamp_to_ns(stamp.sec, stamp.nanosec)
 
 
+# seconds the middleware teardown (remove_node, destroy_node, rclpy.shutdown) may take after
+# the node's own work is done (its close()) before the process exits anyway: a FastDDS
+# destruction can hang, rarely (eProsima/Fast-DDS#235; seen once in this project's SIL
+# tests, vehicle_sim killed 10 s after SIGTERM by scripts/fly's stop); shorter than that stop
+TEARDOWN_TIMEOUT_S = 5.0
+
+
+def exit_if_teardown_hangs(name: str, rc: int, timeout_s: float = TEARDOWN_TIMEOUT_S):
+    """Arm a daemon timer that ends the process with exit code ``rc`` (a warning line on
+    stderr first) unless it is cancelled within ``timeout_s``: started when only the
+    middleware teardown is left, so nothing the node records is cut short. Returns the
+    timer (``cancel()`` it when the teardown returned)."""
+    import os
+    import sys
+    import threading
+
+    def fire():
+        try:
+            sys.stderr.write(f"{name}: warning: middleware teardown did not finish within "
+                             f"{timeout_s:g} s; exiting with code {rc}\n")
+            sys.stderr.flush()
+            sys.stdout.flush()
+        finally:
+            os._exit(rc)
+
+    timer = threading.Timer(timeout_s, fire)
+    timer.daemon = True
+    timer.start()
+    return timer
+
+
 class Shutdown:
     """SIGTERM / SIGINT -> a flag the main loops poll (clean shutdown, then exit 0)."""
 
@@ -214,14 +245,15 @@ def run_node(make_node, name: str, loop=None, argv=None) -> int:
     stop = Shutdown()
     node = None
     executor = SingleThreadedExecutor()
-    rc = 0
+    rc = 1              # (the exit code should the teardown hang: 1 while an error unwinds)
     try:
         try:
             node = make_node()
         except (ParameterException, ValueError) as exc:   # config errors are ValueErrors
             print(f"{name}: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}",
                   file=sys.stderr)
-            return 2
+            rc = 2
+            return rc
         executor.add_node(node)
         timeout = getattr(node, "spin_timeout", None)   # free-running pacing
         while rclpy.ok() and not stop.requested and not getattr(node, "done", False):
@@ -232,7 +264,7 @@ def run_node(make_node, name: str, loop=None, argv=None) -> int:
         if rc:
             print(f"{name}: error: {getattr(node, 'exit_message', 'failed')}", file=sys.stderr)
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        rc = 0
     finally:
         if node is not None:
             closer = getattr(node, "close", None)
@@ -241,8 +273,12 @@ def run_node(make_node, name: str, loop=None, argv=None) -> int:
                     closer()
                 except Exception as exc:  # noqa: BLE001 - report and keep shutting down
                     print(f"{name}: error during close: {exc}", file=sys.stderr)
+        # the node's work is done: the middleware teardown alone is left
+        watchdog = exit_if_teardown_hangs(name, rc)
+        if node is not None:
             executor.remove_node(node)
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
+        watchdog.cancel()
     return rc
