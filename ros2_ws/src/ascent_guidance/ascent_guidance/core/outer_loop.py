@@ -197,13 +197,13 @@ def eligible(st, terms, opts) -> bool:
     """Whether the compiled loop runs the next iterations: a full outer loop (not
     inner-loop-only), no collocation terms or the fused ones (the paper's constant terms
     without a wind model or J2), a limit-arc A_bar that fits the interval split (when it
-    is set; else none)."""
+    is set; else no filtered terms at all, whose layout would follow from the split)."""
     if opts.get("inner_only"):
         return False
     if terms is not None and not (terms.fused and not (terms.linear or terms.simpson)):
         return False
-    if st.counts is None:
-        return st.A_bar is None
+    if st.counts is None:        # (the split allocated in the loop: no terms carried yet)
+        return st.A_bar is None and st.filt is None
     return st.A_bar is None or np.size(st.A_bar) == st.counts[-1]
 
 
