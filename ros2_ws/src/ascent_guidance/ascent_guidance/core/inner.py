@@ -13,7 +13,7 @@ import numpy as np
 from vehicle_sim.jit import njit
 
 from .equidistribution import ALPHA_FLOOR, EXPONENT
-from .newton import bind, result
+from .newton import MAX_HALVINGS, STEP_CAP, bind, result
 from .segments import PH_BOTH, _NO_GRID, _build, _limit_data, _segments
 from .slopes import MODEL
 from .terminal import Jump, psi
@@ -61,8 +61,8 @@ def start_state(R0, V0) -> np.ndarray:
     return np.asarray(R0, dtype=float) + 1j * np.asarray(V0, dtype=float)
 
 
-def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=0.5,
-                 max_halvings=25, zs0=None):
+def inner_newton(nv, seg, R0, V0, lam0, coll, jump, max_iter, tol, step_cap=STEP_CAP,
+                 max_halvings=MAX_HALVINGS, zs0=None):
     """:func:`.newton.newton` on Psi(lambda_0) = 0 for fixed segments ``seg``, collocation
     terms ``coll`` and jump, in one compiled call; ``aux`` of the result is the
     :class:`.vacuum.Trajectory` of the solution. A singular Jacobian ends it with "singular
@@ -96,7 +96,7 @@ def _newton_result(out, tol, max_iter, k):
 
 
 def segments_and_newton(nv, t0, m0, rl10_on, on_limit, st, p_rl10, zs0, max_iter, tol,
-                        step_cap=0.5, max_halvings=25):
+                        step_cap=STEP_CAP, max_halvings=MAX_HALVINGS):
     """:func:`.segments.build_segments` for the outer state ``st`` (its interval counts
     given) and :func:`inner_newton` on those segments with the jump of ``st`` (lagged
     lambda_m, the exit-pressure term ``p_rl10``), in one compiled call: (segments, jump or
@@ -110,9 +110,17 @@ def segments_and_newton(nv, t0, m0, rl10_on, on_limit, st, p_rl10, zs0, max_iter
         np.array(counts, dtype=np.int64), nv.m_f, Ab, st.grid is not None, edges, M,
         ALPHA_FLOOR, EXPONENT, float(st.lam_m_co), jf, jrs, *coll_arrays(st.coll), zs0,
         *_newton_args(nv, st.lam0, max_iter, tol, step_cap, max_halvings))
-    seg = _segments(b[0], b[1], counts, n_ab, b[2], b[3], on_limit, *b[4:])
-    jump = None if seg.k_co is None else Jump(nv, seg.m[seg.k_co], st.lam_m_co, p_rl10)
+    seg, jump = boxed_segments(nv, b, counts, n_ab, on_limit, st.lam_m_co, p_rl10)
     return seg, jump, _newton_result(out, tol, max_iter, -1 if seg.k_co is None else seg.k_co)
+
+
+def boxed_segments(nv, b, counts, n_ab, on_limit, lam_m_co, p_rl10):
+    """(:class:`.segments.Segments`, :class:`.terminal.Jump` or None) of the compiled
+    segments ``b`` (:func:`.segments._build`'s tuple) built with ``counts`` (``n_ab``: a
+    misfit A_bar's size, :func:`.segments._limit_data`) and the jump's lambda_m(t_co)."""
+    seg = _segments(b[0], b[1], counts, n_ab, b[2], b[3], on_limit, *b[4:])
+    jump = None if seg.k_co is None else Jump(nv, seg.m[seg.k_co], lam_m_co, p_rl10)
+    return seg, jump
 
 
 @njit

@@ -223,7 +223,13 @@ def result(out, tol, max_iter, detail: str = "") -> NewtonResult:
     return NewtonResult(x, F, aux, int(its), ok, msg, hist.tolist())
 
 
-def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=0.5, max_halvings=25):
+# the step-size regulation of every Newton here: |dx| capped at STEP_CAP max(|x|, 1), at
+# most MAX_HALVINGS halvings of a step that does not reduce the residual
+STEP_CAP, MAX_HALVINGS = 0.5, 25
+
+
+def newton(fun, jac, x0, max_iter=30, tol=1e-12, step_cap=STEP_CAP,
+           max_halvings=MAX_HALVINGS):
     """Solve fun(x)[0] = 0.
 
     ``fun(x) -> (F, aux)``, ``jac(x, aux) -> J``. ``step_cap``: max |dx| / max(|x|, 1).

@@ -53,13 +53,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import outer_loop as _outer_loop
-from .inner import inner_newton, segments_and_newton, start_state
+from .inner import boxed_segments, inner_newton, segments_and_newton, start_state
 from .newton import _amax1, newton, result
-from .outer_loop import MODEL_ERROR, NONFINITE, _homotopy, _tolerances
+from .outer_loop import MODEL_ERROR, NONFINITE
+from .atmospheric import KEYS, _raise_status, coll_of, pack, packed_layout, unpack
 from .outer_step import (CONVERGED, HAS_GRID, NEWTON_FAILED, OUTER_RES, REGRID, T_CO,
-                         LoopState, _advance)
-from .segments import _WHY, _segments, build_segments, node_move
-from .slopes import MODEL
+                         LoopState, _advance, homotopy, tolerances)
+from .segments import _WHY, build_segments, interval_counts, node_move
 from .terminal import Jump, lambda_m_nodes, psi
 from .vacuum import Trajectory, propagate
 from .variational import jacobian
@@ -173,8 +173,6 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     (:func:`.outer_step._advance`). Where every step is compiled (:func:`.outer_loop.eligible`)
     the iterations run in one compiled call (:func:`.outer_loop.run`), else here.
     """
-    from .atmospheric import (KEYS, _raise_status, apply_filtered, coll_of, pack,
-                              packed_layout, unpack)
     n_newton = 0
     newton_failed = False
     hist: list = []
@@ -185,20 +183,16 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
     phase = "vacuum" if terms is None else "atmosphere"
     zs0 = start_state(R0, V0)        # (the inner Newton's start state, one per solve)
     p_rl10 = None if terms is None else terms.p_rl10
-    lp = LoopState.of(st, terms, pack)
-    tol, hp = _tolerances(opts), _homotopy(terms)
+    lp = LoopState.of(st, terms)
+    tol, hp = tolerances(opts), homotopy(terms)
     k_max = opts["max_outer_iterations"]
     k = 0
-
-    def store():
-        lp.store(st, terms, unpack, packed_layout, apply_filtered)
 
     while k < k_max:
         k += 1
         if _outer_loop.eligible(st, terms, opts):
             r = _outer_loop.run(nv, t0, m0, rl10_on, on_limit, n_intervals, terms, st, lp, zs0,
-                                k, k_max, n_newton, opts, MODEL,
-                                opts.get("regrid") is not None)
+                                k, k_max, n_newton, opts, tol, hp)
             k, n_newton = r.k, r.n_newton
             counts = st.counts
             hist.extend((int(h[0]), int(h[1]), h[2], h[3], h[4], h[5], h[6])
@@ -207,16 +201,15 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
                        for c, t, zc in zip(r.rec.tolist(), r.rec_t, r.rec_zc))
             if r.last is not None:
                 b, o, fv_used, lam_m_used = r.last
-                seg = _segments(b[0], b[1], list(counts), None, b[2], b[3], on_limit, *b[4:])
+                seg, jump = boxed_segments(nv, b, list(counts), None, on_limit, lam_m_used,
+                                           p_rl10)
                 tr = Trajectory.from_sweep(*o[2], -1 if seg.k_co is None else seg.k_co)
-                jump = (None if seg.k_co is None else
-                        Jump(nv, seg.m[seg.k_co], lam_m_used, p_rl10))
                 coll = (coll_of(unpack(fv_used, None, packed_layout(seg.tau.size,
                                                                     fv_used.size)))
                         if fv_used.size else None)
                 last = (seg, tr, jump, o[1], coll)
                 st.lam_m_nodes = r.lam
-            store()
+            lp.store(st, terms)
             if r.why_k:
                 msg = f"outer iteration {r.why_k}: phase structure broke ({_WHY[r.why]})"
             if r.end == REGRID:
@@ -236,9 +229,13 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
             break
         # one iteration here: the models or the inner-loop-only Newton need Python
         tol_k = max(opts["tol_newton"], opts.get("inexact", 0.0) * float(lp.sv[OUTER_RES]))
-        if st.counts is not None and not opts.get("inner_only"):
+        if not opts.get("inner_only"):
             # the segments and the inner Newton in one compiled call (the same numbers as
-            # build_segments and inner_solve; the compiled iteration raises nothing)
+            # build_segments and inner_solve; the compiled iteration raises nothing); the
+            # interval split build_segments would allocate when none is set
+            if st.counts is None:
+                st.counts = interval_counts(nv, t0, m0, rl10_on, on_limit, st.t_co,
+                                            n_intervals, D_a=st.D_a)
             seg, jump, nr = segments_and_newton(nv, t0, m0, rl10_on, on_limit, st, p_rl10,
                                                 zs0, opts["max_newton_iterations"], tol_k)
             _take_segments(st, seg)
@@ -322,7 +319,7 @@ def run_outer(nv, t0, R0, V0, m0, rl10_on, on_limit, n_intervals, st: OuterState
         hist.append((k, nr.iterations, res_max, float(row[1]), float(row[2]), float(row[3]),
                      x))
         its.append(_iterate(phase, 0.0 if terms is None else x, seg, tr, nr, res_max))
-        store()
+        lp.store(st, terms)
         if code == REGRID:
             opts = _regrid(st, lp, opts, seg, tr, st.coll)
             continue
@@ -400,7 +397,6 @@ def _refresh_lagged(st, terms, seg, tr, lam, x):
     with gain x along the trajectory just solved; this solve itself used the old terms), so
     that the collocation terms and lambda_m(t_co) follow the flight instead of staying those
     of the launch solution."""
-    from .atmospheric import pack, unpack
     try:
         raw = terms.raw_terms(seg, tr, lam, st.coll)
     except (ValueError, FloatingPointError):

@@ -22,9 +22,10 @@ from vehicle_sim.jit import njit
 from .atmospheric import _NO_AERO, _fused_terms, fused_args
 from .equidistribution import ALPHA_FLOOR, EXPONENT
 from .inner import _segments_newton
-from .newton import CONVERGED as N_CONVERGED, ROUNDING_FLOOR, _amax1
+from .newton import CONVERGED as N_CONVERGED, MAX_HALVINGS, ROUNDING_FLOOR, STEP_CAP, _amax1
 from .outer_step import D_A, D_F, GO_ON, HAS_GRID, LAM_M, OUTER_RES, PPV_F, T_CO, _advance, _pymax
 from .segments import PH_BOTH, _interval_counts
+from .slopes import MODEL
 from .terminal import _dot, _lambda_m
 
 # ends of the compiled loop besides those of outer_step (GO_ON .. NEWTON_FAILED)
@@ -32,38 +33,39 @@ NOT_STATIONARY, NONFINITE, MODEL_ERROR = 4, 5, 6
 
 
 @njit
-def _coll_views(fv, n):
-    """The six (n, 3) collocation arrays (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r) of a packed
-    vector (atmospheric.pack), whether there are any, and (D_l, D_r)."""
+def _coll_views(fv, n, nab, n_limit):
+    """The terms of a packed vector (atmospheric.packed_layout) as the iteration uses them:
+    the six (n, 3) collocation arrays (pV_l, pV_r, qV_l, qV_r, qR_l, qR_r), whether there
+    are any, (D_l, D_r), and the limit arc's A_bar (``nab`` entries; zeros for its
+    ``n_limit`` intervals when there are none)."""
     if fv.size == 0:
         z = np.zeros(n)
         e = np.zeros((0, 3))
-        return (e, e, e, e, e, e), False, z, z
+        return (e, e, e, e, e, e), False, z, z, np.zeros(n_limit)
     b = 3 * n
     c = (fv[0:b].copy().reshape((n, 3)), fv[b:2 * b].copy().reshape((n, 3)),
          fv[2 * b:3 * b].copy().reshape((n, 3)), fv[3 * b:4 * b].copy().reshape((n, 3)),
          fv[4 * b:5 * b].copy().reshape((n, 3)), fv[5 * b:6 * b].copy().reshape((n, 3)))
-    return c, True, fv[6 * b:6 * b + n].copy(), fv[6 * b + n:6 * b + 2 * n].copy()
+    j = 6 * b + 2 * n
+    Ab = fv[j:j + nab].copy() if nab else np.zeros(n_limit)
+    return c, True, fv[6 * b:6 * b + n].copy(), fv[6 * b + n:j].copy(), Ab
 
 
 @njit
-def _front(k, sv, fv, edges, M, lam0, counts, n, nab, vc, sc, zs0, model, r_fs, one_f,
-           max_newton, tol_newton, inexact):
-    """The segments and the inner Newton of iteration ``k`` (:func:`.inner._segments_newton`
-    with the state's t_co, D_a, monitor, lambda_m(t_co) and collocation terms)."""
+def _front(sv, cv, edges, M, lam0, counts, vc, sc, zs0, model, r_fs, one_f, max_newton,
+           tol_newton, inexact):
+    """The segments and the inner Newton of an iteration (:func:`.inner._segments_newton`
+    with the state's t_co, D_a, monitor, lambda_m(t_co) and collocation terms ``cv`` of
+    :func:`_coll_views`)."""
     T1, T2, c1, c2, a_bar, t0, m0, rl10_on, on_limit, m_f, jf, jrs = vc
     floor, exponent = sc
     tol_k = _pymax(tol_newton, inexact * sv[OUTER_RES])
-    c, with_coll, Dl, Dr = _coll_views(fv, n)
-    if nab:
-        Ab = fv[6 * 3 * n + 2 * n:6 * 3 * n + 2 * n + nab].copy()
-    else:
-        Ab = np.zeros(counts[-1])
+    c, with_coll, Ab = cv[0], cv[1], cv[4]
     b, out = _segments_newton(T1, T2, c1, c2, a_bar, t0, m0, rl10_on, on_limit, sv[T_CO],
                               sv[D_A], counts, m_f, Ab, sv[HAS_GRID] != 0.0, edges, M, floor,
                               exponent, sv[LAM_M], jf, jrs, c[0], c[1], c[2], c[3], c[4], c[5],
                               with_coll, zs0, model, r_fs, one_f, lam0, max_newton, tol_k,
-                              0.5, 25)
+                              STEP_CAP, MAX_HALVINGS)
     return b, out, tol_k
 
 
@@ -102,8 +104,9 @@ def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_
     sizes = np.zeros(12, dtype=np.int64)
     k = k0
     cut = cutoff
-    b, out, tol_k = _front(k, sv, fv, edges, M, lam0, counts, n, nab, vc, sc, zs0, model,
-                           r_fs, one_f, max_newton, tol[0], inexact)
+    cv = _coll_views(fv, n, nab, counts[-1])
+    b, out, tol_k = _front(sv, cv, edges, M, lam0, counts, vc, sc, zs0, model, r_fs, one_f,
+                           max_newton, tol[0], inexact)
     # the last iteration with an inner solution (none yet in this run)
     have_last = False
     last_b, last_out, last_fv, last_lm, last_lam = b, out, fv, sv[LAM_M], np.zeros(N)
@@ -131,7 +134,7 @@ def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_
         tn, tau, kind, mn, mmid, f, f_end = b[5], b[6], b[7], b[8], b[9], b[10], b[11]
         zs, zc, zm = aux[0], aux[1], aux[2]
         R, V, P, W = zs.real, zs.imag, zc.real, zc.imag
-        c, with_coll, Dl, Dr = _coll_views(fv, n)
+        c, with_coll, Dl, Dr = cv[0], cv[1], cv[2], cv[3]
         lam = _lambda_m(a_bar, c1, T1, T2, kind, tau, mn, mmid, R[N - 1], V[N - 1], P,
                         W[N - 1], zm.real, Dl, Dr, sv[D_F], sv[PPV_F])
         have_last = True
@@ -179,8 +182,9 @@ def _loop(k0, k_max, n_newton, counts, n_intervals, nab0, vc, sc, zs0, model, r_
             end = code if code != GO_ON else NOT_STATIONARY
             break
         k += 1
-        b, out, tol_k = _front(k, sv, fv, edges, M, lam0, counts, n, nab, vc, sc, zs0, model,
-                               r_fs, one_f, max_newton, tol[0], inexact)
+        cv = _coll_views(fv, n, nab, counts[-1])
+        b, out, tol_k = _front(sv, cv, edges, M, lam0, counts, vc, sc, zs0, model, r_fs,
+                               one_f, max_newton, tol[0], inexact)
     return (end, k, n_newton, cut, have_last, last_b, last_out, last_fv, last_lm, last_lam,
             out, lam0, fv, edges, M, mem, w, hist[:i], rec[:i], rec_t[:i], rec_zc[:i],
             status, bad, why, why_k, tol_k, counts)
@@ -220,10 +224,11 @@ class Run:
 
 
 def run(nv, t0, m0, rl10_on, on_limit, n_intervals, terms, st, lp, zs0, k0, k_max, n_newton,
-        opts, model, regrid):
+        opts, tol, hp):
     """Iterations k0 .. k_max of the outer loop compiled (:func:`_loop`) from the state
-    ``st`` and its arrays ``lp`` (:class:`.outer_step.LoopState`, updated); ``regrid``: a
-    node re-placement pending. Returns a :class:`Run`."""
+    ``st`` and its arrays ``lp`` (:class:`.outer_step.LoopState`, updated); ``tol``, ``hp``:
+    the tolerance and homotopy vectors (:func:`.outer_step.tolerances`, ``homotopy``).
+    Returns a :class:`Run`."""
     counts = np.array(st.counts if st.counts is not None else [], dtype=np.int64)
     jf, jrs = (0.0, 1.0) if terms is None or terms.p_rl10 is None else terms.p_rl10.args
     vc = (nv.T1, nv.T2, nv.c1, nv.c2, nv.a_bar, float(t0), float(m0), bool(rl10_on),
@@ -231,12 +236,13 @@ def run(nv, t0, m0, rl10_on, on_limit, n_intervals, terms, st, lp, zs0, k0, k_ma
     fc = _dummy_terms_args(nv) if terms is None else terms.fused_args()
     nab = 0 if st.A_bar is None else int(np.size(st.A_bar))
     out = _loop(int(k0), int(k_max), int(n_newton), counts, int(n_intervals), nab, vc,
-                (ALPHA_FLOOR, EXPONENT), zs0, model, float(nv.r_fs),
+                (ALPHA_FLOOR, EXPONENT), zs0, MODEL, float(nv.r_fs),
                 np.asarray(nv.plane_normal, dtype=float), float(nv.h_rl10), terms is not None,
                 fc, np.array(st.lam0, dtype=float), lp.sv, bool(lp.cutoff), lp.fv, lp.edges,
-                lp.M, lp.mem, lp.w, _tolerances(opts), _homotopy(terms),
+                lp.M, lp.mem, lp.w, tol, hp,
                 float(opts.get("inexact", 0.0)), int(opts["max_newton_iterations"]),
-                bool(opts["accelerate"]), bool(regrid), opts.get("monitor") is not None,
+                bool(opts["accelerate"]), opts.get("regrid") is not None,
+                opts.get("monitor") is not None,
                 terms is not None and terms.atmosphere)
     (end, k, n_new, lp.cutoff, have_last, lb, lo, lfv, llm, llam, o, lam0, lp.fv, lp.edges,
      lp.M, lp.mem, lp.w, hist, rec, rec_t, rec_zc, status, bad, why, why_k, tol_k,
@@ -250,17 +256,3 @@ def run(nv, t0, m0, rl10_on, on_limit, n_intervals, terms, st, lp, zs0, k0, k_ma
     r.status, r.bad, r.why, r.why_k, r.tol_k, r.out = status, bad, int(why), int(why_k), \
         float(tol_k), o
     return r
-
-
-def _tolerances(opts) -> np.ndarray:
-    """tol_newton, tol_time, tol_lambda_m, tol_coll of the loop's options."""
-    return np.array([opts["tol_newton"], opts["tol_time"], opts["tol_lambda_m"],
-                     opts["tol_coll"]], dtype=float)
-
-
-def _homotopy(terms) -> np.ndarray:
-    """hold_tol, hold_max, ramp, x_max, x_warm of the collocation terms (zeros: none)."""
-    if terms is None:
-        return np.zeros(5)
-    return np.array([terms.hold_tol, terms.hold_max, terms.ramp, terms.x_max, terms.x_warm],
-                    dtype=float)

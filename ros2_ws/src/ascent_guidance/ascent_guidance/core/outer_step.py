@@ -27,6 +27,7 @@ import numpy as np
 
 from vehicle_sim.jit import njit
 
+from .atmospheric import apply_filtered, pack, packed_layout, unpack
 from .newton import _amax, _amax1
 
 # slots of sv
@@ -63,9 +64,8 @@ class LoopState:
     __slots__ = ("sv", "fv", "edges", "M", "mem", "w", "cutoff")
 
     @classmethod
-    def of(cls, st, terms, pack):
-        """The arrays of ``st`` (``terms``: the collocation terms or None; ``pack``:
-        atmospheric.pack)."""
+    def of(cls, st, terms):
+        """The arrays of ``st`` (``terms``: the collocation terms or None)."""
         lp = cls()
         lp.sv = new_state(st.t_co, st.lam_m_co, st.D_a, st.D_f, st.PpV_f, st.x_h,
                           st.homotopy_started, None if terms is None else terms.k_start,
@@ -84,9 +84,9 @@ class LoopState:
         self.mem[6][:] = 0
         self.sv[MODE] = MODE_NONE
 
-    def store(self, st, terms, unpack, packed_layout, apply_filtered):
+    def store(self, st, terms):
         """Write t_co, lambda_m(t_co), the homotopy, the monitor and the filtered terms
-        (``unpack`` of ``fv`` with the layout of atmospheric.packed_layout) into ``st``."""
+        (``fv`` unpacked with atmospheric.packed_layout) into ``st``."""
         sv = self.sv
         st.t_co = float(sv[T_CO]) if self.cutoff else None
         st.lam_m_co = float(sv[LAM_M])
@@ -98,6 +98,22 @@ class LoopState:
             if self.fv.size:
                 st.filt = unpack(self.fv, None, packed_layout(sum(st.counts), self.fv.size))
                 apply_filtered(st, st.filt)
+
+
+def tolerances(opts) -> np.ndarray:
+    """The tolerance vector (tol_newton, tol_time, tol_lambda_m, tol_coll) of the loop's
+    options."""
+    return np.array([opts["tol_newton"], opts["tol_time"], opts["tol_lambda_m"],
+                     opts["tol_coll"]], dtype=float)
+
+
+def homotopy(terms) -> np.ndarray:
+    """The homotopy vector (hold_tol, hold_max, ramp, x_max, x_warm) of the collocation
+    terms (zeros: none)."""
+    if terms is None:
+        return np.zeros(5)
+    return np.array([terms.hold_tol, terms.hold_max, terms.ramp, terms.x_max, terms.x_warm],
+                    dtype=float)
 
 
 def new_state(t_co, lam_m_co, D_a, D_f, PpV_f, x_h, started, k_start, has_grid):
@@ -231,8 +247,7 @@ def _advance(k, kco, Rc, Vc, lam_co, h_rl10, with_terms, go, sizes, nr_ok, seg_o
     if not (has_new and nr_ok and _near(dt_co, d_lam, d_coll, coll_scale, x, with_terms, x_max,
                                         tol, TRACK_LOOSENESS)):
         has_new, shift = False, 0.0
-    stationary = (abs(dt_co) <= tol[1] and abs(d_lam) <= tol[2]
-                  and d_coll <= tol[3] * coll_scale and (not with_terms or x >= x_max)
+    stationary = (_near(dt_co, d_lam, d_coll, coll_scale, x, with_terms, x_max, tol, 1.0)
                   and shift <= NODE_SHIFT_TOL * tol[1])
     strict = res_max <= tol[0]
     if regrid and nr_ok and seg_ok and _near(dt_co, d_lam, d_coll, coll_scale, x, with_terms,
@@ -281,7 +296,7 @@ def _advance(k, kco, Rc, Vc, lam_co, h_rl10, with_terms, go, sizes, nr_ok, seg_o
     if mode == MODE_TIMES:  # x = 0: collocation frozen, accelerate t_co, lambda_m
         yn = yv.copy()
         if accelerate:
-            wt = np.array([W_T_CO, W_LAM_M])[:n2]
+            wt = _weights(n2, False, gv[:0], sizes, gv[:0])
             yn[:n2], mem = _anderson_step(mem, yv[:n2], gv[:n2], np.ones(n2), wt,
                                           ANDERSON_DEPTH)
         else:
